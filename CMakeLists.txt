@@ -1,0 +1,41 @@
+# lcv — guided loop-closure verification with a fixed real-time budget.
+# Top-level build: the library (lib/), the port layer (port/), the firmware demo (firmware_demo/),
+# tests and benchmarks (tests/). See docs/building.md for the presets and the cross build.
+cmake_minimum_required(VERSION 3.22)
+project(lcv VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(LCV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LCV_BUILD_BENCHMARKS "Build the benchmarks (host only; need Google Benchmark, Ceres)" OFF)
+option(LCV_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in CI)" OFF)
+option(LCV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Executables of every preset land in <build>/bin, libraries in <build>/lib.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(LcvCompilerOptions)
+include(LcvDependencies)
+
+add_subdirectory(lib)
+add_subdirectory(port)
+add_subdirectory(firmware_demo)
+
+if(LCV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+include(LcvInstall)

@@ -1,0 +1,24 @@
+# Compiler options shared by every lcv target, through the interface target lcv_compile_options.
+# It is a build-only target: nothing of it is exported into the installed package.
+add_library(lcv_compile_options INTERFACE)
+target_compile_options(lcv_compile_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wnon-virtual-dtor
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion
+  -Wformat=2 -Wimplicit-fallthrough)
+if(LCV_WARNINGS_AS_ERRORS)
+  target_compile_options(lcv_compile_options INTERFACE -Werror)
+endif()
+if(LCV_SANITIZE)
+  # Applied to everything built in this tree (tests and their support code included), so that
+  # the sanitizer runtime sees every allocation.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every library target: warnings, the lcv:: alias, and an export name without the lcv_ prefix.
+function(lcv_library_defaults target)
+  target_link_libraries(${target} PRIVATE $<BUILD_INTERFACE:lcv_compile_options>)
+  string(REGEX REPLACE "^lcv_" "" export_name ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name})
+  add_library(lcv::${export_name} ALIAS ${target})
+endfunction()

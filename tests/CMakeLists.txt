@@ -1,0 +1,53 @@
+# Tests mirror the modules: tests/<module>/test_*.cpp. Every test executable links the allocation
+# guard of tests/support. Executables land in <build>/bin; ctest runs them (through qemu-aarch64 in
+# the cross build, via CMAKE_CROSSCOMPILING_EMULATOR).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real datasets live outside the repository (../shared/data); tests skip with a message when absent.
+set(LCV_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared datasets")
+
+add_library(lcv_test_support OBJECT support/allocation_guard.cpp)
+target_include_directories(lcv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(lcv_test_support PRIVATE lcv_compile_options)
+target_compile_definitions(lcv_test_support PUBLIC LCV_DATA_DIR="${LCV_DATA_DIR}")
+
+# lcv_add_test(<name> SOURCES ... LIBRARIES ...): a GoogleTest executable <build>/bin/<name>.
+function(lcv_add_test name)
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE lcv_test_support ${arg_LIBRARIES} GTest::gtest
+                                        GTest::gtest_main lcv_compile_options)
+  # Tests run where the data folder is found relative to the source tree.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
+endfunction()
+
+lcv_add_test(lcv_test_support_self SOURCES support/test_allocation_guard.cpp)
+
+lcv_add_test(lcv_test_core
+  SOURCES
+    core/test_arena.cpp
+    core/test_bit_set.cpp
+    core/test_config.cpp
+    core/test_random.cpp
+    core/test_ring_buffer.cpp
+    core/test_static_vector.cpp
+    core/test_status.cpp
+  LIBRARIES lcv::core)
+
+lcv_add_test(lcv_test_port SOURCES port/test_clock_log.cpp LIBRARIES lcv::port)
+
+# Every public header compiles on its own: one generated translation unit per header.
+file(GLOB_RECURSE lcv_public_headers CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/lib/*/include/lcv/*.hpp ${PROJECT_SOURCE_DIR}/port/include/lcv/*.hpp)
+set(header_check_sources "")
+foreach(header IN LISTS lcv_public_headers)
+  file(RELATIVE_PATH relative ${PROJECT_SOURCE_DIR} ${header})
+  string(REGEX REPLACE "[/.]" "_" stem ${relative})
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/header_check/${stem}.cpp)
+  file(CONFIGURE OUTPUT ${source} CONTENT "#include \"${header}\"\n")
+  list(APPEND header_check_sources ${source})
+endforeach()
+add_library(lcv_header_check OBJECT ${header_check_sources})
+target_link_libraries(lcv_header_check PRIVATE lcv::lcv lcv::port lcv_compile_options)
