@@ -29,6 +29,10 @@ include(GNUInstallDirs)
 include(LcvCompilerOptions)
 include(LcvDependencies)
 
+# The library modules in dependency order (docs/architecture.md): lib/<module>, tests/<module>.
+set(LCV_MODULES core geometry pose_graph features verification place_recognition guided_sampling
+                capture odometry pipeline)
+
 add_subdirectory(lib)
 add_subdirectory(port)
 add_subdirectory(firmware_demo)

@@ -19,11 +19,19 @@ function(lcv_add_module name)
   set(LCV_INSTALLED_TARGETS ${LCV_INSTALLED_TARGETS} ${target} CACHE INTERNAL "")
 endfunction()
 
-add_subdirectory(core)
+# The modules (LCV_MODULES, top-level CMakeLists.txt), in dependency order. Each folder's
+# CMakeLists.txt calls lcv_add_module.
+set(lcv_built_modules "")
+foreach(module IN LISTS LCV_MODULES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+    list(APPEND lcv_built_modules lcv_${module})
+  endif()
+endforeach()
 
 # lcv::lcv: the whole library.
 add_library(lcv_lcv INTERFACE)
 set_target_properties(lcv_lcv PROPERTIES EXPORT_NAME lcv)
 add_library(lcv::lcv ALIAS lcv_lcv)
-target_link_libraries(lcv_lcv INTERFACE lcv_core)
+target_link_libraries(lcv_lcv INTERFACE ${lcv_built_modules})
 set(LCV_INSTALLED_TARGETS ${LCV_INSTALLED_TARGETS} lcv_lcv CACHE INTERNAL "")

@@ -38,6 +38,13 @@ lcv_add_test(lcv_test_core
 
 lcv_add_test(lcv_test_port SOURCES port/test_clock_log.cpp LIBRARIES lcv::port)
 
+# Tests (and benchmarks) of the other modules live in tests/<module>/CMakeLists.txt.
+foreach(module IN LISTS LCV_MODULES)
+  if(NOT module STREQUAL "core" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
 # Every public header compiles on its own: one generated translation unit per header.
 file(GLOB_RECURSE lcv_public_headers CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/lib/*/include/lcv/*.hpp ${PROJECT_SOURCE_DIR}/port/include/lcv/*.hpp)
