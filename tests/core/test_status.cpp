@@ -7,7 +7,9 @@
 
 namespace {
 
-lcv::Status fails() { return lcv::Status::error(lcv::StatusCode::kNotFound, "frame %d missing", 7); }
+lcv::Status fails() {
+  return lcv::Status::error(lcv::StatusCode::kNotFound, "frame %d missing", 7);
+}
 lcv::Status forwards() {
   LCV_RETURN_IF_ERROR(fails());
   return lcv::Status::error(lcv::StatusCode::kInternal, "not reached");

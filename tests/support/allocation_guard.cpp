@@ -19,7 +19,9 @@ inline void count_allocation(std::size_t bytes) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   g_bytes.fetch_add(bytes, std::memory_order_relaxed);
 }
-inline void count_deallocation() noexcept { g_deallocations.fetch_add(1, std::memory_order_relaxed); }
+inline void count_deallocation() noexcept {
+  g_deallocations.fetch_add(1, std::memory_order_relaxed);
+}
 
 }  // namespace
 
@@ -32,17 +34,19 @@ AllocationCounts allocation_counts_now() noexcept {
   return counts;
 }
 
-bool allocation_counting_active() noexcept { return g_active.load(std::memory_order_relaxed); }
+bool allocation_counting_active() noexcept {
+  return g_active.load(std::memory_order_relaxed);
+}
 
 }  // namespace lcv::test
 
 #if defined(__SANITIZE_ADDRESS__)
 // ---- AddressSanitizer build: count through the sanitizer's hooks (ASan owns malloc). ----
-// Declared by the sanitizer runtime (compiler-rt sanitizer/allocator_interface.h, which GCC does not
-// install); exported by libasan.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t),
-    void (*free_hook)(const volatile void*));
+// Declared by the sanitizer runtime (compiler-rt sanitizer/allocator_interface.h, which GCC does
+// not install); exported by libasan.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 
@@ -168,8 +172,12 @@ void* counted_new_aligned(std::size_t size, std::align_val_t alignment) {
 }
 }  // namespace
 
-void* operator new(std::size_t size) { return counted_new(size); }
-void* operator new[](std::size_t size) { return counted_new(size); }
+void* operator new(std::size_t size) {
+  return counted_new(size);
+}
+void* operator new[](std::size_t size) {
+  return counted_new(size);
+}
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   return malloc(size == 0 ? 1 : size);
 }
@@ -194,16 +202,36 @@ void* operator new[](std::size_t size, std::align_val_t alignment,
                      const std::nothrow_t& tag) noexcept {
   return operator new(size, alignment, tag);
 }
-void operator delete(void* pointer) noexcept { free(pointer); }
-void operator delete[](void* pointer) noexcept { free(pointer); }
-void operator delete(void* pointer, std::size_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, std::size_t) noexcept { free(pointer); }
-void operator delete(void* pointer, const std::nothrow_t&) noexcept { free(pointer); }
-void operator delete[](void* pointer, const std::nothrow_t&) noexcept { free(pointer); }
-void operator delete(void* pointer, std::align_val_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, std::align_val_t) noexcept { free(pointer); }
-void operator delete(void* pointer, std::size_t, std::align_val_t) noexcept { free(pointer); }
-void operator delete[](void* pointer, std::size_t, std::align_val_t) noexcept { free(pointer); }
+void operator delete(void* pointer) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, std::size_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, std::size_t) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, const std::nothrow_t&) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, const std::nothrow_t&) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete(void* pointer, std::size_t, std::align_val_t) noexcept {
+  free(pointer);
+}
+void operator delete[](void* pointer, std::size_t, std::align_val_t) noexcept {
+  free(pointer);
+}
 void operator delete(void* pointer, std::align_val_t, const std::nothrow_t&) noexcept {
   free(pointer);
 }

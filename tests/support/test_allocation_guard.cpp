@@ -18,7 +18,9 @@ void (*volatile g_free)(void*) = std::free;
 
 }  // namespace
 
-TEST(AllocationGuard, IsActiveInThisBuild) { EXPECT_TRUE(lcv::test::allocation_counting_active()); }
+TEST(AllocationGuard, IsActiveInThisBuild) {
+  EXPECT_TRUE(lcv::test::allocation_counting_active());
+}
 
 TEST(AllocationGuard, CountsMallocAndFree) {
   lcv::test::AllocationGuard guard;

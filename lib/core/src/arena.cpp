@@ -29,7 +29,8 @@ void* Arena::allocate(std::size_t bytes, std::size_t alignment) noexcept {
     return nullptr;
   }
   const auto address = reinterpret_cast<std::uintptr_t>(base_) + used_;
-  const std::size_t padding = static_cast<std::size_t>((alignment - address % alignment) % alignment);
+  const std::size_t padding =
+      static_cast<std::size_t>((alignment - address % alignment) % alignment);
   if (padding > remaining() || bytes > remaining() - padding) {
     return nullptr;
   }

@@ -25,7 +25,9 @@ unsigned select_in_word(std::uint64_t word, unsigned k) noexcept {
 
 namespace {
 
-std::size_t ceil_div(std::size_t a, std::size_t b) noexcept { return (a + b - 1) / b; }
+std::size_t ceil_div(std::size_t a, std::size_t b) noexcept {
+  return (a + b - 1) / b;
+}
 
 }  // namespace
 
@@ -38,8 +40,8 @@ Status BitSet::init(std::size_t size) {
   const std::size_t padded_words = std::max<std::size_t>(1, block_count_ * kWordsPerBlock);
   words_.reset(new (std::nothrow) std::uint64_t[padded_words]());
   block_counts_.reset(new (std::nothrow) std::uint16_t[std::max<std::size_t>(1, block_count_)]());
-  superblock_counts_.reset(
-      new (std::nothrow) std::uint32_t[std::max<std::size_t>(1, superblock_count_)]());
+  superblock_counts_.reset(new (std::nothrow)
+                               std::uint32_t[std::max<std::size_t>(1, superblock_count_)]());
   count_ = 0;
   if (!words_ || !block_counts_ || !superblock_counts_) {
     size_ = 0;

@@ -147,7 +147,9 @@ namespace {
 // The largest magnitude at which every integer is exact in a double (2^53).
 constexpr double kMaxExactIntegerInDouble = 9007199254740992.0;
 
-bool is_number(const cv::FileNode& node) { return node.isInt() || node.isReal(); }
+bool is_number(const cv::FileNode& node) {
+  return node.isInt() || node.isReal();
+}
 
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
@@ -303,14 +305,14 @@ class Loader {
                        "expected an integer, found " + describe_node(node));
     }
     if (value < field.integer_min) {
-      return key_error(StatusCode::kOutOfRange, field.key,
-                       std::to_string(value) + " is below the minimum " +
-                           std::to_string(field.integer_min));
+      return key_error(
+          StatusCode::kOutOfRange, field.key,
+          std::to_string(value) + " is below the minimum " + std::to_string(field.integer_min));
     }
     if (value > field.integer_max) {
-      return key_error(StatusCode::kOutOfRange, field.key,
-                       std::to_string(value) + " is above the maximum " +
-                           std::to_string(field.integer_max));
+      return key_error(
+          StatusCode::kOutOfRange, field.key,
+          std::to_string(value) + " is above the maximum " + std::to_string(field.integer_max));
     }
     field.assign_integer(value);
     return Status();
@@ -463,8 +465,8 @@ Status load_config_text(const std::string& yaml_text, const std::string& name,
     added_lines = 1;
   }
   try {
-    cv::FileStorage storage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY |
-                                      cv::FileStorage::FORMAT_YAML);
+    cv::FileStorage storage(
+        text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!storage.isOpened()) {
       return Status::error(StatusCode::kParseError, "%s: not a readable YAML file", name.c_str());
     }
@@ -475,8 +477,8 @@ Status load_config_text(const std::string& yaml_text, const std::string& name,
     int line = 0;
     int consumed = 0;
     if (std::sscanf(exception.func.c_str(), "(%d): %n", &line, &consumed) == 1 && consumed > 0) {
-      return Status::error(StatusCode::kParseError, "%s: line %d: malformed YAML: %s",
-                           name.c_str(), line - added_lines, exception.func.c_str() + consumed);
+      return Status::error(StatusCode::kParseError, "%s: line %d: malformed YAML: %s", name.c_str(),
+                           line - added_lines, exception.func.c_str() + consumed);
     }
     return Status::error(StatusCode::kParseError, "%s: malformed YAML: %s (%s)", name.c_str(),
                          exception.err.c_str(), exception.func.c_str());

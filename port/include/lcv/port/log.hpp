@@ -15,7 +15,8 @@ class Log {
 
   virtual ~Log() = default;
   /// printf-style; one line per call (a trailing newline is added).
-  void write(LogLevel level, const char* format, ...) noexcept __attribute__((format(printf, 3, 4)));
+  void write(LogLevel level, const char* format, ...) noexcept
+      __attribute__((format(printf, 3, 4)));
 
   void set_min_level(LogLevel level) noexcept { min_level_ = level; }
   [[nodiscard]] LogLevel min_level() const noexcept { return min_level_; }

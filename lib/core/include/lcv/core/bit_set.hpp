@@ -1,5 +1,6 @@
-// BitSet and BitMatrix: fixed-size sets of flags with population count and "select the k-th set bit",
-// so that a sampler can draw uniformly from a set of flags (draw k in [0, count()), take select(k)).
+// BitSet and BitMatrix: fixed-size sets of flags with population count and "select the k-th set
+// bit", so that a sampler can draw uniformly from a set of flags (draw k in [0, count()), take
+// select(k)).
 //
 // Contract
 // - Size is fixed at init(), which makes the only allocations. Every other call is allocation-free.

@@ -14,7 +14,8 @@
 //   are checked. A file may leave out any field.
 // - Errors name the file and the key and say what is wrong and what is expected, e.g.
 //     "robot.yaml: key 'guided_sampling.pairs_per_frame': 0 is below the minimum 1".
-//   The first error stops the load: targets may then be partly written; the caller must not use them.
+//   The first error stops the load: targets may then be partly written; the caller must not use
+//   them.
 // - A key in the file that no field declares is an error by default (a misspelt parameter must not
 //   be silently ignored); with allow_unknown_keys it is listed in ConfigReport::unknown_keys.
 // - Malformed YAML is reported with OpenCV's parser message (which gives the line).
@@ -51,10 +52,10 @@ class ConfigSchema {
   template <typename T>
   void add_integer(std::string key, T* target, T default_value, T minimum, T maximum,
                    std::string description) {
-    add_integer_field(
-        std::move(key), static_cast<std::int64_t>(default_value), static_cast<std::int64_t>(minimum),
-        static_cast<std::int64_t>(maximum), std::move(description),
-        [target](std::int64_t value) { *target = static_cast<T>(value); });
+    add_integer_field(std::move(key), static_cast<std::int64_t>(default_value),
+                      static_cast<std::int64_t>(minimum), static_cast<std::int64_t>(maximum),
+                      std::move(description),
+                      [target](std::int64_t value) { *target = static_cast<T>(value); });
   }
   /// A real field with an inclusive range [minimum, maximum].
   void add_real(std::string key, double* target, double default_value, double minimum,

@@ -4,13 +4,15 @@
 // Contract
 // - Capacity is fixed: either in the type (InlineRingBuffer<T, N>, storage a member, no heap) or at
 //   init (RingBuffer<T>::init(capacity), one allocation, the only one it ever makes).
-// - push() never fails and never allocates: when the buffer is full it overwrites the oldest element
+// - push() never fails and never allocates: when the buffer is full it overwrites the oldest
+// element
 //   and reports that it did (PushResult::overwritten, overwritten_sequence) and counts it
 //   (overwritten_count()). That is the documented overwrite rule: oldest first.
 // - The n-th element ever pushed has sequence number n (starting at 0). The buffer holds the
 //   sequence numbers [oldest_sequence(), next_sequence()); contains(seq) says whether seq is still
 //   held. Sequence numbers are 64-bit: they do not wrap in the life of a robot.
-// - All operations are O(1). T must be default-constructible and copy- or move-assignable: slots are
+// - All operations are O(1). T must be default-constructible and copy- or move-assignable: slots
+// are
 //   constructed once at init and assigned on push (no per-push construction).
 // - RingBufferBase<T> is the capacity-free interface, so that APIs need not be templated on N.
 //
@@ -95,7 +97,9 @@ class RingBufferBase {
   /// Sequence number the next push will get (== number of elements ever pushed).
   [[nodiscard]] std::uint64_t next_sequence() const noexcept { return next_; }
 
-  [[nodiscard]] std::size_t size() const noexcept { return static_cast<std::size_t>(next_ - oldest_); }
+  [[nodiscard]] std::size_t size() const noexcept {
+    return static_cast<std::size_t>(next_ - oldest_);
+  }
   [[nodiscard]] std::size_t capacity() const noexcept { return capacity_; }
   [[nodiscard]] bool empty() const noexcept { return next_ == oldest_; }
   [[nodiscard]] bool full() const noexcept { return size() == capacity_; }

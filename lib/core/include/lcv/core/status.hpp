@@ -1,16 +1,19 @@
 // Status and Result: how every fallible lcv call reports failure, without exceptions.
 //
 // Contract
-// - A Status is a code plus a human-readable message that says what went wrong and where (file, line,
+// - A Status is a code plus a human-readable message that says what went wrong and where (file,
+// line,
 //   key or field) in words a user can act on, e.g.
 //     "config.yaml: key 'guided_sampling.pairs_per_frame': 0 is below the minimum 1".
-// - The message lives in a fixed inline buffer (kMaxMessageLength bytes, longer messages are cut and
+// - The message lives in a fixed inline buffer (kMaxMessageLength bytes, longer messages are cut
+// and
 //   end in "..."): creating, copying and returning a Status never allocates, so a Status may be
 //   returned from a per-frame path (a camera timeout, a full buffer).
 // - An ok Status carries no message; copying it copies only the code and the length.
 // - Result<T> holds either a value or a non-ok Status.
 //
-// Both types are [[nodiscard]]: ignoring a returned Status is a compile-time warning (an error in CI).
+// Both types are [[nodiscard]]: ignoring a returned Status is a compile-time warning (an error in
+// CI).
 #pragma once
 
 #include <cstddef>
@@ -162,10 +165,10 @@ class [[nodiscard]] Result {
 }  // namespace lcv
 
 /// Returns from the enclosing function when `expr` (a Status) is not ok.
-#define LCV_RETURN_IF_ERROR(expr)            \
-  do {                                       \
+#define LCV_RETURN_IF_ERROR(expr)             \
+  do {                                        \
     const ::lcv::Status lcv_status_ = (expr); \
-    if (!lcv_status_.ok()) {                 \
-      return lcv_status_;                    \
-    }                                        \
+    if (!lcv_status_.ok()) {                  \
+      return lcv_status_;                     \
+    }                                         \
   } while (false)
