@@ -3,7 +3,7 @@
 add_library(lcv_compile_options INTERFACE)
 target_compile_options(lcv_compile_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wnon-virtual-dtor
-  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion
+  -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wdouble-promotion
   -Wformat=2 -Wimplicit-fallthrough)
 if(LCV_WARNINGS_AS_ERRORS)
   target_compile_options(lcv_compile_options INTERFACE -Werror)

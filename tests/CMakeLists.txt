@@ -30,6 +30,7 @@ lcv_add_test(lcv_test_core
     core/test_arena.cpp
     core/test_bit_set.cpp
     core/test_config.cpp
+    core/test_fixed_hash_map.cpp
     core/test_opencv_runtime.cpp
     core/test_random.cpp
     core/test_ring_buffer.cpp
