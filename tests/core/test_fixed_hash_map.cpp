@@ -58,7 +58,8 @@ TEST(FixedHashMap, MatchesAStandardMapUnderChurn) {
 TEST(FixedHashMap, OperationsAfterInitAllocateNothing) {
   lcv::FixedHashMap<std::uint32_t> map;
   ASSERT_TRUE(map.init(1000).ok());
-  EXPECT_EQ(map.slot_count(), 2048U);
+  EXPECT_EQ(map.slot_count(), 2048U);  // >= 4/3 * 1000
+  EXPECT_FALSE(map.insert(lcv::FixedHashMap<std::uint32_t>::kEmptyKey, 1));
   lcv::test::AllocationGuard guard;
   for (std::uint32_t round = 0; round < 100; ++round) {
     for (std::uint32_t i = 0; i < 1000; ++i) {

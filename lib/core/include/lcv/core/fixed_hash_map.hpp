@@ -41,30 +41,35 @@ class FixedHashMap {
  public:
   FixedHashMap() noexcept = default;
 
+  /// The one key value that cannot be stored: it marks free slots.
+  static constexpr std::uint64_t kEmptyKey = ~std::uint64_t{0};
+
   /// Allocates room for `max_entries` entries. Calling it again re-initialises (empties) the map.
   Status init(std::size_t max_entries) {
     std::size_t slots = 2;
-    while (slots < 2 * max_entries) {
+    while (slots * 3 < max_entries * 4) {
       slots *= 2;
     }
     keys_.reset(new (std::nothrow) std::uint64_t[slots]);
     values_.reset(new (std::nothrow) Value[slots]);
-    used_.reset(new (std::nothrow) bool[slots]());
-    if (!keys_ || !values_ || !used_) {
+    if (!keys_ || !values_) {
       return Status::error(StatusCode::kCapacityExceeded, "FixedHashMap: cannot allocate %zu slots",
                            slots);
     }
     mask_ = slots - 1;
     max_entries_ = max_entries;
-    size_ = 0;
+    clear();
     return Status();
   }
 
   /// Inserts or overwrites. Returns false, changing nothing, when the key is new and the map holds
-  /// max_entries entries already.
+  /// max_entries entries already, or when key == kEmptyKey.
   [[nodiscard]] bool insert(std::uint64_t key, const Value& value) noexcept {
+    if (key == kEmptyKey || !keys_) {
+      return false;
+    }
     std::size_t slot = home(key);
-    while (used_[slot]) {
+    while (keys_[slot] != kEmptyKey) {
       if (keys_[slot] == key) {
         values_[slot] = value;
         return true;
@@ -74,7 +79,6 @@ class FixedHashMap {
     if (size_ == max_entries_) {
       return false;
     }
-    used_[slot] = true;
     keys_[slot] = key;
     values_[slot] = value;
     ++size_;
@@ -101,7 +105,7 @@ class FixedHashMap {
     // Backward-shift deletion: move later members of the probe run into the hole when their home
     // slot does not lie cyclically in (hole, slot].
     std::size_t slot = (hole + 1) & mask_;
-    while (used_[slot]) {
+    while (keys_[slot] != kEmptyKey) {
       const std::size_t home_slot = home(keys_[slot]);
       const bool stays = ((slot - home_slot) & mask_) < ((slot - hole) & mask_);
       if (!stays) {
@@ -111,23 +115,25 @@ class FixedHashMap {
       }
       slot = (slot + 1) & mask_;
     }
-    used_[hole] = false;
+    keys_[hole] = kEmptyKey;
     --size_;
     return true;
   }
 
   void clear() noexcept {
-    for (std::size_t i = 0; i <= mask_; ++i) {
-      used_[i] = false;
+    if (keys_) {
+      for (std::size_t i = 0; i <= mask_; ++i) {
+        keys_[i] = kEmptyKey;
+      }
     }
     size_ = 0;
   }
 
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
   [[nodiscard]] std::size_t max_entries() const noexcept { return max_entries_; }
-  [[nodiscard]] std::size_t slot_count() const noexcept { return used_ ? mask_ + 1 : 0; }
+  [[nodiscard]] std::size_t slot_count() const noexcept { return keys_ ? mask_ + 1 : 0; }
   [[nodiscard]] std::size_t storage_bytes() const noexcept {
-    return slot_count() * (sizeof(std::uint64_t) + sizeof(Value) + sizeof(bool));
+    return slot_count() * (sizeof(std::uint64_t) + sizeof(Value));
   }
 
  private:
@@ -137,11 +143,11 @@ class FixedHashMap {
     return static_cast<std::size_t>(mix64(key)) & mask_;
   }
   [[nodiscard]] std::size_t locate(std::uint64_t key) const noexcept {
-    if (!used_) {
+    if (!keys_ || key == kEmptyKey) {
       return kAbsent;
     }
     std::size_t slot = home(key);
-    while (used_[slot]) {
+    while (keys_[slot] != kEmptyKey) {
       if (keys_[slot] == key) {
         return slot;
       }
@@ -152,7 +158,6 @@ class FixedHashMap {
 
   std::unique_ptr<std::uint64_t[]> keys_;
   std::unique_ptr<Value[]> values_;
-  std::unique_ptr<bool[]> used_;
   std::size_t mask_ = 0;
   std::size_t max_entries_ = 0;
   std::size_t size_ = 0;
