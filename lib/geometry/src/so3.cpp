@@ -1,0 +1,73 @@
+#include "lcv/geometry/so3.hpp"
+
+#include <cmath>
+
+#include "series.hpp"
+
+namespace lcv {
+
+Eigen::Quaterniond so3_exp(const Eigen::Vector3d& phi, Eigen::Matrix3d* right_jacobian) noexcept {
+  const double theta_sq = phi.squaredNorm();
+  const double theta = std::sqrt(theta_sq);
+  double half_sin_by_theta = 0.0;  // sin(theta / 2) / theta
+  if (theta < kSmallAngle) {
+    // Taylor series of sin(theta / 2) / theta.
+    half_sin_by_theta = 0.5 - theta_sq / 48.0 + theta_sq * theta_sq / 3840.0;
+  } else {
+    half_sin_by_theta = std::sin(0.5 * theta) / theta;
+  }
+  const Eigen::Vector3d vector = half_sin_by_theta * phi;
+  Eigen::Quaterniond q(std::cos(0.5 * theta), vector.x(), vector.y(), vector.z());
+  q.normalize();
+  if (right_jacobian != nullptr) {
+    *right_jacobian = so3_right_jacobian(phi);
+  }
+  return q;
+}
+
+Eigen::Vector3d so3_log(const Eigen::Quaterniond& q_in,
+                        Eigen::Matrix3d* inverse_right_jacobian) noexcept {
+  // q and -q are the same rotation: take w >= 0 so that the angle is in [0, pi].
+  Eigen::Quaterniond q = q_in;
+  if (q.w() < 0.0) {
+    q.coeffs() = -q.coeffs();
+  }
+  const double vector_norm = q.vec().norm();
+  double theta_by_vector_norm = 0.0;  // 2 atan2(|v|, w) / |v|
+  if (vector_norm < 1e-10) {
+    // atan2(n, w) / n = (1 / w) (1 - n^2 / (3 w^2)) + O(n^4).
+    theta_by_vector_norm = 2.0 / q.w() * (1.0 - vector_norm * vector_norm / (3.0 * q.w() * q.w()));
+  } else {
+    theta_by_vector_norm = 2.0 * std::atan2(vector_norm, q.w()) / vector_norm;
+  }
+  const Eigen::Vector3d phi = theta_by_vector_norm * q.vec();
+  if (inverse_right_jacobian != nullptr) {
+    *inverse_right_jacobian = so3_inverse_right_jacobian(phi);
+  }
+  return phi;
+}
+
+Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& phi) noexcept {
+  const double theta_sq = phi.squaredNorm();
+  const double theta = std::sqrt(theta_sq);
+  const Eigen::Matrix3d phi_hat = skew(phi);
+  // Jr = I - (1 - cos) / theta^2 [phi]x + (theta - sin) / theta^3 [phi]x^2  (Sola eq. 143).
+  return Eigen::Matrix3d::Identity() - detail::one_minus_cos_by_theta_sq(theta, theta_sq) * phi_hat +
+         detail::theta_minus_sin_by_theta_cube(theta, theta_sq) * phi_hat * phi_hat;
+}
+
+Eigen::Matrix3d so3_inverse_right_jacobian(const Eigen::Vector3d& phi) noexcept {
+  const double theta_sq = phi.squaredNorm();
+  const double theta = std::sqrt(theta_sq);
+  double coefficient = 0.0;  // 1 / theta^2 - (1 + cos) / (2 theta sin)
+  if (theta < kSmallAngle) {
+    coefficient = 1.0 / 12.0 + theta_sq / 720.0 + theta_sq * theta_sq / 30240.0;
+  } else {
+    coefficient = 1.0 / theta_sq - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta));
+  }
+  const Eigen::Matrix3d phi_hat = skew(phi);
+  // Jr^-1 = I + 1/2 [phi]x + coefficient [phi]x^2  (Sola eq. 144).
+  return Eigen::Matrix3d::Identity() + 0.5 * phi_hat + coefficient * phi_hat * phi_hat;
+}
+
+}  // namespace lcv

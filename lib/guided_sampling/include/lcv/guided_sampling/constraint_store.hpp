@@ -1,0 +1,127 @@
+// ConstraintStore: every loop-closure constraint (t, t', score) collected so far, in bounded
+// memory, with the sets the sampling strategies draw from (K. Tanaka, "Incremental Loop Closure
+// Verification by Guided Sampling", section II: the constraint list z_{1:T}).
+//
+// Contract
+// - Capacity (constraints held) is fixed at init; init makes every allocation. Per constraint
+//   about 20 bytes in the ring, 12 bytes in the pair index (at load <= 0.75), 2 bits in the state
+//   sets; plus 12 bytes per entry of the verified-pair history. storage_bytes() gives the total.
+// - add() appends to a ring: when full, the oldest constraint is overwritten (the documented rule:
+//   oldest first), counted in overwritten_count(), and leaves every index and set.
+// - A pair is held at most once: add() of a held pair returns the held constraint instead.
+// - A pair is never verified twice: verified pairs are remembered in a history ring of its own
+//   capacity (init's `verified_history`; size it as K x the frames of the run, e.g. 5 x 50,000),
+//   which outlives the constraint ring; add() refuses a remembered pair, was_verified() asks.
+//   Beyond that history (the oldest verified pairs are forgotten first) the guarantee lapses.
+// - All operations after init are allocation-free and O(1) (select: O(capacity / 32768)).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lcv/core/bit_set.hpp"
+#include "lcv/core/fixed_hash_map.hpp"
+#include "lcv/core/ring_buffer.hpp"
+#include "lcv/core/status.hpp"
+#include "lcv/core/verifier.hpp"
+
+namespace lcv {
+
+/// Where a constraint came from.
+enum class ConstraintOrigin : std::uint8_t {
+  kRetrieval,  ///< proposed by place recognition (one of the N_t candidates of frame t)
+  kNeighbour,  ///< a neighbour (i +- 1, j +- 1) of a matched constraint, proposed by NS
+};
+
+/// What verification said about a constraint.
+enum class ConstraintState : std::uint8_t {
+  kUnverified,
+  kMatched,   ///< verified, inliers >= TH
+  kRejected,  ///< verified, inliers < TH (or a frame was no longer available)
+};
+
+/// One loop-closure constraint: the later frame `query` may be the same place as `match`.
+struct Constraint {
+  std::uint32_t query = 0;  ///< t, the later frame
+  std::uint32_t match = 0;  ///< t' < t
+  float score = 0.0F;       ///< retrieval score (0 for neighbours)
+  std::uint16_t inliers = 0;
+  std::uint16_t times_considered = 0;  ///< times the sampler drew it (saturates at 65535)
+  ConstraintOrigin origin = ConstraintOrigin::kRetrieval;
+  ConstraintState state = ConstraintState::kUnverified;
+};
+
+/// Sequence number of a constraint in the store (the n-th constraint ever added has number n).
+using ConstraintId = std::uint64_t;
+
+class ConstraintStore {
+ public:
+  static constexpr ConstraintId kNone = ~ConstraintId{0};
+
+  struct AddResult {
+    ConstraintId id = kNone;  ///< the constraint (new or already held); kNone when refused
+    bool added = false;       ///< false when the pair was held already or refused
+    bool overwrote = false;   ///< the oldest constraint was overwritten to make room
+  };
+
+  ConstraintStore() = default;
+  ConstraintStore(const ConstraintStore&) = delete;
+  ConstraintStore& operator=(const ConstraintStore&) = delete;
+
+  /// Allocates room for `capacity` constraints and a history of `verified_history` verified pairs.
+  Status init(std::size_t capacity, std::size_t verified_history);
+
+  /// Adds the pair (query, match), query > match. A held pair is returned as it is; a pair that was
+  /// verified before (and has left the ring) is refused, so that it is never verified twice.
+  AddResult add(std::uint32_t query, std::uint32_t match, float score, ConstraintOrigin origin);
+
+  /// The constraint with `id`, or nullptr when it is no longer held.
+  [[nodiscard]] const Constraint* find(ConstraintId id) const noexcept { return ring_.find(id); }
+  /// The id of the held pair (query, match), or kNone.
+  [[nodiscard]] ConstraintId find_pair(std::uint32_t query, std::uint32_t match) const noexcept;
+  /// True when (query, match) has been verified (within the verified-pair history).
+  [[nodiscard]] bool was_verified(std::uint32_t query, std::uint32_t match) const noexcept;
+
+  /// Records a verification result. Precondition: the constraint is held and unverified.
+  void record_verification(ConstraintId id, std::uint32_t inliers, bool matched) noexcept;
+  /// Counts one more draw of the constraint by the sampler.
+  void count_consideration(ConstraintId id) noexcept;
+
+  [[nodiscard]] std::size_t unverified_count() const noexcept { return unverified_.count(); }
+  [[nodiscard]] std::size_t matched_count() const noexcept { return matched_.count(); }
+  /// The k-th (in slot order) unverified / matched constraint, k < the count.
+  [[nodiscard]] ConstraintId select_unverified(std::size_t k) const noexcept;
+  [[nodiscard]] ConstraintId select_matched(std::size_t k) const noexcept;
+
+  [[nodiscard]] std::size_t size() const noexcept { return ring_.size(); }
+  [[nodiscard]] std::size_t capacity() const noexcept { return ring_.capacity(); }
+  [[nodiscard]] ConstraintId oldest_id() const noexcept { return ring_.oldest_sequence(); }
+  [[nodiscard]] ConstraintId next_id() const noexcept { return ring_.next_sequence(); }
+  [[nodiscard]] std::uint64_t overwritten_count() const noexcept {
+    return ring_.overwritten_count();
+  }
+  /// Pairs refused because they had been verified before.
+  [[nodiscard]] std::uint64_t refused_verified_count() const noexcept { return refused_verified_; }
+  [[nodiscard]] std::size_t storage_bytes() const noexcept;
+
+  [[nodiscard]] static std::uint64_t pair_key(std::uint32_t query, std::uint32_t match) noexcept {
+    return (std::uint64_t{query} << 32U) | match;
+  }
+
+ private:
+  [[nodiscard]] std::size_t slot_of(ConstraintId id) const noexcept {
+    return static_cast<std::size_t>(id % ring_.capacity());
+  }
+  [[nodiscard]] ConstraintId id_of_slot(std::size_t slot) const noexcept;
+  void remember_verified(std::uint64_t key) noexcept;
+
+  RingBuffer<Constraint> ring_;
+  FixedHashMap<ConstraintId> held_pairs_;      // pair key -> id, for held constraints
+  BitSet unverified_;                          // by ring slot
+  BitSet matched_;                             // by ring slot
+  RingBuffer<std::uint64_t> verified_keys_;    // history of verified pair keys, oldest first
+  FixedHashMap<std::uint8_t> verified_pairs_;  // the same keys, for lookup
+  std::uint64_t refused_verified_ = 0;
+};
+
+}  // namespace lcv

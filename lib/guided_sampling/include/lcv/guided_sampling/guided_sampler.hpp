@@ -1,0 +1,196 @@
+// GuidedSampler: the per-frame engine of K. Tanaka, "Incremental Loop Closure Verification by
+// Guided Sampling" — exactly K verifications per frame, chosen from every constraint collected so
+// far by the strategies of section III-B, guided by the trajectory hypotheses of section III-A,
+// updated incrementally as in section III-C.
+//
+// Per frame t, step():
+//   1. appends the odometry motion u_t to the trajectory;
+//   2. adds the N_t retrieval candidates (t, t', score) as constraints, dropping trivial pairs
+//   (less
+//      than minimum_travel_m of travel between t' and t) and frames the trajectory no longer holds;
+//   3. verifies K constraints through the Verifier (fewer only when fewer unverified pairs exist);
+//      matched iff inliers >= TH; sample counts and the matched log update after each verification;
+//   4. spends at most weight_checks_per_frame consistency checks bringing the importance weights
+//      (matched constraints consistent with each hypothesis) up to date;
+//   5. at the last frame of every window of W frames, builds one hypothesis from the window's
+//      best-scoring constraint (solving its cycle with the CycleSolver), replacing, when the pool
+//      is full, the hypothesis of lowest importance weight (the oldest among equals).
+//
+// Contract
+// - init() allocates everything; step() allocates nothing (tests/guided_sampling prove it over
+//   thousands of frames with every ring wrapped) — provided the Verifier and CycleSolver do not.
+// - Worst-case work of step() is bounded by constants of the configuration, not by the length of
+//   the run: N_t insertions, K draws of at most probe_limit probes each, weight_checks_per_frame
+//   checks, one hypothesis per window (a solve of cycle_nodes nodes, plus a rank update over M).
+// - Deterministic: one Pcg32 seeded by `seed` makes every random choice.
+// - Time: lib/ reads no clock. When `clock` is set, step() measures the time spent inside the
+//   verifier and the cycle solver so that the caller can report the engine's own cost.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "lcv/core/random.hpp"
+#include "lcv/core/ring_buffer.hpp"
+#include "lcv/core/status.hpp"
+#include "lcv/core/verifier.hpp"
+#include "lcv/geometry/se2.hpp"
+#include "lcv/guided_sampling/constraint_store.hpp"
+#include "lcv/guided_sampling/hypothesis_pool.hpp"
+#include "lcv/guided_sampling/ranked_index.hpp"
+#include "lcv/guided_sampling/strategy.hpp"
+
+namespace lcv {
+
+/// A monotonic clock in microseconds, supplied by the application (port/).
+struct MicrosecondClock {
+  std::uint64_t (*now_us)(void* context) = nullptr;
+  void* context = nullptr;
+};
+
+struct GuidedSamplerOptions {
+  SamplingSetting setting;                      ///< strategy mix or baseline
+  std::size_t pairs_per_frame = 5;              ///< K
+  std::size_t candidates_per_frame = 50;        ///< N_t: most candidates accepted per frame
+  std::size_t window = 10;                      ///< W: frames per hypothesis
+  std::uint32_t inlier_threshold = 8;           ///< TH: matched iff inliers >= TH
+  double consistency_threshold_m = 10.0;        ///< T_p
+  double minimum_travel_m = 100.0;              ///< pairs with less travel between them are trivial
+  std::size_t constraint_capacity = 2500000;    ///< constraints held (50,000 frames x N_t = 50)
+  std::size_t verified_history = 500000;        ///< verified pairs remembered
+  std::size_t frame_capacity = 60000;           ///< odometry frames held
+  HypothesisOptions hypotheses;                 ///< M, cycle nodes, odometry noise model
+  std::size_t probe_limit = 64;                 ///< TS / NS: rejection-sampling probes per draw
+  std::size_t weight_checks_per_frame = 20000;  ///< importance-weight consistency checks per frame
+  std::size_t matched_log_capacity = 65536;     ///< matched constraints the weights count
+  std::uint64_t seed = 1;
+  MicrosecondClock clock;  ///< optional, see the contract
+};
+
+/// One retrieval candidate of the current frame.
+struct RetrievalCandidate {
+  std::uint32_t frame = 0;  ///< t' (an earlier frame)
+  float score = 0.0F;
+};
+
+/// How a verified constraint was chosen.
+enum class DrawRule : std::uint8_t {
+  kUniform,
+  kTrajectory,       ///< TS found a consistent constraint
+  kNeighbour,        ///< NS proposed a neighbour
+  kFallbackUniform,  ///< TS/NS found nothing within probe_limit: uniform instead
+  kNewestFirst,
+  kExhaustive,
+};
+
+struct VerificationRecord {
+  ConstraintId id = ConstraintStore::kNone;
+  std::uint32_t query = 0;
+  std::uint32_t match = 0;
+  std::uint32_t inliers = 0;
+  bool matched = false;
+  bool available = false;  ///< the verifier held both frames
+  DrawRule rule = DrawRule::kUniform;
+  std::uint32_t hypothesis = kNoHypothesis;  ///< guiding hypothesis slot, if any
+  static constexpr std::uint32_t kNoHypothesis = ~std::uint32_t{0};
+};
+
+struct StepReport {
+  std::uint32_t frame = 0;
+  const VerificationRecord* verifications = nullptr;  ///< valid until the next step()
+  std::size_t verification_count = 0;
+  std::size_t constraints_added = 0;
+  std::size_t candidates_dropped = 0;  ///< trivial, unknown frame, or beyond N_t
+  bool hypothesis_built = false;
+  std::uint32_t hypothesis_slot = VerificationRecord::kNoHypothesis;
+  std::uint64_t verifier_us = 0;  ///< time inside the verifier (when a clock is set)
+  std::uint64_t solve_us = 0;     ///< time inside the cycle solver (when a clock is set)
+};
+
+/// Counters over the whole run.
+struct GuidedSamplerStatistics {
+  std::uint64_t frames = 0;
+  std::uint64_t verifications = 0;
+  std::uint64_t matched = 0;
+  std::uint64_t draws_by_rule[6] = {};  ///< indexed by DrawRule
+  std::uint64_t hypotheses_built = 0;
+  std::uint64_t hypotheses_replaced = 0;
+  std::uint64_t hypothesis_solve_failures = 0;
+  std::uint64_t weight_checks = 0;
+  std::uint64_t weight_backlog = 0;    ///< matched-log entries not yet counted, after the last step
+  std::uint64_t matched_log_lost = 0;  ///< entries overwritten before every weight counted them
+};
+
+class GuidedSampler {
+ public:
+  GuidedSampler() = default;
+  GuidedSampler(const GuidedSampler&) = delete;
+  GuidedSampler& operator=(const GuidedSampler&) = delete;
+
+  /// Allocates every structure. `solver` must outlive the sampler.
+  Status init(const GuidedSamplerOptions& options, CycleSolver* solver);
+
+  /// Processes frame t = frames so far. See the contract above.
+  const StepReport& step(const SE2& odometry_motion, const RetrievalCandidate* candidates,
+                         std::size_t candidate_count, Verifier& verifier) noexcept;
+
+  [[nodiscard]] const ConstraintStore& constraints() const noexcept { return store_; }
+  [[nodiscard]] const HypothesisPool& hypotheses() const noexcept { return pool_; }
+  [[nodiscard]] const OdometryTrajectory& trajectory() const noexcept { return trajectory_; }
+  [[nodiscard]] const GuidedSamplerStatistics& statistics() const noexcept { return statistics_; }
+  [[nodiscard]] const GuidedSamplerOptions& options() const noexcept { return options_; }
+  /// Hypothesis slots in use (<= M).
+  [[nodiscard]] std::size_t hypothesis_count() const noexcept { return times_sampled_.size(); }
+  /// Times hypothesis `slot` guided a verification / its importance weight.
+  [[nodiscard]] std::uint32_t times_sampled(std::uint32_t slot) const noexcept {
+    return times_sampled_.key(slot);
+  }
+  [[nodiscard]] std::uint32_t importance_weight(std::uint32_t slot) const noexcept {
+    return weights_.key(slot);
+  }
+  /// Memory held by the engine's structures (bytes).
+  [[nodiscard]] std::size_t storage_bytes() const noexcept;
+
+ private:
+  void add_candidates(const RetrievalCandidate* candidates, std::size_t count) noexcept;
+  void verify_guided(Verifier& verifier) noexcept;
+  void verify_current_frame(Verifier& verifier, std::size_t limit, DrawRule rule) noexcept;
+  void verify(ConstraintId id, DrawRule rule, std::uint32_t hypothesis,
+              Verifier& verifier) noexcept;
+  [[nodiscard]] std::uint32_t draw_hypothesis() noexcept;
+  [[nodiscard]] ConstraintId draw_uniform() noexcept;
+  [[nodiscard]] ConstraintId draw_trajectory(std::uint32_t hypothesis) noexcept;
+  [[nodiscard]] ConstraintId draw_neighbour(std::uint32_t hypothesis) noexcept;
+  [[nodiscard]] bool is_trivial(std::uint32_t query, std::uint32_t match) const noexcept;
+  void update_weights() noexcept;
+  void build_window_hypothesis() noexcept;
+  [[nodiscard]] std::uint64_t now_us() const noexcept {
+    return options_.clock.now_us != nullptr ? options_.clock.now_us(options_.clock.context) : 0;
+  }
+
+  GuidedSamplerOptions options_;
+  CycleSolver* solver_ = nullptr;
+  Pcg32 random_;
+  ConstraintStore store_;
+  OdometryTrajectory trajectory_;
+  HypothesisPool pool_;
+  RankedIndex times_sampled_;  // BF: least sampled at rank 0
+  RankedIndex weights_;        // DF: upper half at the top ranks
+  RingBuffer<ConstraintId> matched_log_;
+  std::unique_ptr<VerificationRecord[]> records_;
+  std::unique_ptr<ConstraintId[]> frame_constraints_;  // this frame's retrieval constraints
+  std::size_t frame_constraint_count_ = 0;
+  std::uint32_t next_free_slot_ = 0;
+  std::uint32_t weight_cursor_slot_ = 0;
+  // Best-scoring constraint of the current window.
+  bool window_has_best_ = false;
+  std::uint32_t window_best_query_ = 0;
+  std::uint32_t window_best_match_ = 0;
+  float window_best_score_ = 0.0F;
+  StepReport report_;
+  GuidedSamplerStatistics statistics_;
+  bool initialised_ = false;
+};
+
+}  // namespace lcv

@@ -1,0 +1,399 @@
+#include "lcv/guided_sampling/guided_sampler.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <new>
+
+namespace lcv {
+
+namespace {
+
+// The four neighbours (i +- 1, j +- 1) of neighbour sampling.
+constexpr int kNeighbourOffsets[4][2] = {{1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+
+std::uint32_t draw_below(Pcg32& random, std::size_t bound) noexcept {
+  return random.uniform_below(static_cast<std::uint32_t>(bound));
+}
+
+}  // namespace
+
+Status GuidedSampler::init(const GuidedSamplerOptions& options, CycleSolver* solver) {
+  initialised_ = false;
+  if (solver == nullptr) {
+    return Status::error(StatusCode::kInvalidArgument, "GuidedSampler: a CycleSolver is required");
+  }
+  if (options.pairs_per_frame == 0 || options.candidates_per_frame == 0 || options.window == 0 ||
+      options.probe_limit == 0) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "GuidedSampler: pairs_per_frame, candidates_per_frame, window and "
+                         "probe_limit must be >= 1");
+  }
+  if (options.hypotheses.capacity > std::numeric_limits<std::uint32_t>::max() / 2) {
+    return Status::error(StatusCode::kOutOfRange, "GuidedSampler: too many hypotheses (%zu)",
+                         options.hypotheses.capacity);
+  }
+  const StrategyProbabilities& p = options.setting.probabilities;
+  if (p.breadth_first < 0 || p.depth_first < 0 || p.trajectory < 0 || p.neighbour < 0 ||
+      p.breadth_first + p.depth_first > 1.0 + 1e-9 || p.trajectory + p.neighbour > 1.0 + 1e-9) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "GuidedSampler: strategy probabilities must be >= 0 with P_BF + P_DF <= 1 "
+                         "and P_TS + P_NS <= 1");
+  }
+  options_ = options;
+  solver_ = solver;
+  random_.seed(options.seed, 0x6c6376ULL);  // stream "lcv"
+  LCV_RETURN_IF_ERROR(store_.init(options.constraint_capacity, options.verified_history));
+  LCV_RETURN_IF_ERROR(trajectory_.init(options.frame_capacity));
+  LCV_RETURN_IF_ERROR(pool_.init(options.hypotheses));
+  LCV_RETURN_IF_ERROR(times_sampled_.init(options.hypotheses.capacity));
+  LCV_RETURN_IF_ERROR(weights_.init(options.hypotheses.capacity));
+  LCV_RETURN_IF_ERROR(matched_log_.init(options.matched_log_capacity));
+  const std::size_t record_capacity =
+      std::max(options.pairs_per_frame, options.candidates_per_frame);
+  records_.reset(new (std::nothrow) VerificationRecord[record_capacity]);
+  frame_constraints_.reset(new (std::nothrow) ConstraintId[options.candidates_per_frame]);
+  if (!records_ || !frame_constraints_) {
+    return Status::error(StatusCode::kCapacityExceeded, "GuidedSampler: out of memory");
+  }
+  frame_constraint_count_ = 0;
+  next_free_slot_ = 0;
+  weight_cursor_slot_ = 0;
+  window_has_best_ = false;
+  report_ = StepReport();
+  statistics_ = GuidedSamplerStatistics();
+  initialised_ = true;
+  return Status();
+}
+
+const StepReport& GuidedSampler::step(const SE2& odometry_motion,
+                                      const RetrievalCandidate* candidates,
+                                      std::size_t candidate_count, Verifier& verifier) noexcept {
+  report_ = StepReport();
+  report_.verifications = records_.get();
+  if (!initialised_) {
+    return report_;
+  }
+  const std::uint32_t frame = trajectory_.frame_count();
+  report_.frame = frame;
+  trajectory_.append(odometry_motion);
+  add_candidates(candidates, candidate_count);
+
+  switch (options_.setting.scheme) {
+    case SamplingScheme::kGuided:
+      verify_guided(verifier);
+      break;
+    case SamplingScheme::kNewestFirst:
+      verify_current_frame(verifier, options_.pairs_per_frame, DrawRule::kNewestFirst);
+      break;
+    case SamplingScheme::kExhaustive:
+      verify_current_frame(verifier, options_.candidates_per_frame, DrawRule::kExhaustive);
+      break;
+  }
+
+  update_weights();
+  if ((frame + 1) % options_.window == 0) {
+    build_window_hypothesis();
+  }
+  ++statistics_.frames;
+  return report_;
+}
+
+bool GuidedSampler::is_trivial(std::uint32_t query, std::uint32_t match) const noexcept {
+  if (match >= query || !trajectory_.contains(query) || !trajectory_.contains(match)) {
+    return true;
+  }
+  return trajectory_.distance(query) - trajectory_.distance(match) < options_.minimum_travel_m;
+}
+
+void GuidedSampler::add_candidates(const RetrievalCandidate* candidates,
+                                   std::size_t count) noexcept {
+  frame_constraint_count_ = 0;
+  const std::uint32_t frame = report_.frame;
+  for (std::size_t n = 0; n < count; ++n) {
+    const RetrievalCandidate& candidate = candidates[n];
+    if (n >= options_.candidates_per_frame || is_trivial(frame, candidate.frame)) {
+      ++report_.candidates_dropped;
+      continue;
+    }
+    const ConstraintStore::AddResult added =
+        store_.add(frame, candidate.frame, candidate.score, ConstraintOrigin::kRetrieval);
+    if (!added.added) {
+      ++report_.candidates_dropped;
+      continue;
+    }
+    ++report_.constraints_added;
+    frame_constraints_[frame_constraint_count_++] = added.id;
+    if (!window_has_best_ || candidate.score > window_best_score_) {
+      window_has_best_ = true;
+      window_best_score_ = candidate.score;
+      window_best_query_ = frame;
+      window_best_match_ = candidate.frame;
+    }
+  }
+}
+
+void GuidedSampler::verify(ConstraintId id, DrawRule rule, std::uint32_t hypothesis,
+                           Verifier& verifier) noexcept {
+  const Constraint* constraint = store_.find(id);
+  if (constraint == nullptr || constraint->state != ConstraintState::kUnverified) {
+    return;
+  }
+  const std::uint64_t start = now_us();
+  const VerificationResult result = verifier.verify(constraint->query, constraint->match);
+  report_.verifier_us += now_us() - start;
+  const bool matched = result.available && result.inliers >= options_.inlier_threshold;
+  VerificationRecord& record = records_[report_.verification_count++];
+  record.id = id;
+  record.query = constraint->query;
+  record.match = constraint->match;
+  record.inliers = result.inliers;
+  record.available = result.available;
+  record.matched = matched;
+  record.rule = rule;
+  record.hypothesis = hypothesis;
+  store_.record_verification(id, result.inliers, matched);
+  if (hypothesis != VerificationRecord::kNoHypothesis) {
+    times_sampled_.increment(hypothesis);
+  }
+  if (matched) {
+    matched_log_.push(id);
+    ++statistics_.matched;
+  }
+  ++statistics_.verifications;
+  ++statistics_.draws_by_rule[static_cast<int>(rule)];
+}
+
+void GuidedSampler::verify_current_frame(Verifier& verifier, std::size_t limit,
+                                         DrawRule rule) noexcept {
+  // The current frame's constraints, best score first (insertion sort of at most N_t ids; equal
+  // scores keep the retrieval order).
+  ConstraintId* ids = frame_constraints_.get();
+  for (std::size_t a = 1; a < frame_constraint_count_; ++a) {
+    const ConstraintId id = ids[a];
+    const float score = store_.find(id)->score;
+    std::size_t b = a;
+    while (b > 0 && store_.find(ids[b - 1])->score < score) {
+      ids[b] = ids[b - 1];
+      --b;
+    }
+    ids[b] = id;
+  }
+  for (std::size_t n = 0; n < frame_constraint_count_ && report_.verification_count < limit; ++n) {
+    verify(ids[n], rule, VerificationRecord::kNoHypothesis, verifier);
+  }
+}
+
+std::uint32_t GuidedSampler::draw_hypothesis() noexcept {
+  const std::size_t count = times_sampled_.size();
+  const StrategyProbabilities& p = options_.setting.probabilities;
+  const double u = random_.uniform_real();
+  if (u < p.breadth_first) {
+    return times_sampled_.at(0);  // the least sampled so far
+  }
+  if (u < p.breadth_first + p.depth_first) {
+    // Uniformly from the upper half by importance weight (ranks [count - ceil(count/2), count)).
+    const std::size_t upper = (count + 1) / 2;
+    return weights_.at(count - upper + draw_below(random_, upper));
+  }
+  return times_sampled_.at(draw_below(random_, count));
+}
+
+ConstraintId GuidedSampler::draw_uniform() noexcept {
+  const std::size_t count = store_.unverified_count();
+  if (count == 0) {
+    return ConstraintStore::kNone;
+  }
+  const ConstraintId id = store_.select_unverified(draw_below(random_, count));
+  store_.count_consideration(id);
+  return id;
+}
+
+ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
+  // Rejection sampling: a uniformly drawn unverified constraint, kept when consistent with the
+  // hypothesis. Conditioned on success this is uniform over the consistent unverified constraints.
+  for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
+    const ConstraintId id = draw_uniform();
+    if (id == ConstraintStore::kNone) {
+      return id;
+    }
+    const Constraint* constraint = store_.find(id);
+    if (pool_.consistent(hypothesis, constraint->query, constraint->match, trajectory_,
+                         options_.consistency_threshold_m)) {
+      return id;
+    }
+  }
+  return ConstraintStore::kNone;
+}
+
+ConstraintId GuidedSampler::draw_neighbour(std::uint32_t hypothesis) noexcept {
+  const std::size_t matched = store_.matched_count();
+  if (matched == 0) {
+    return ConstraintStore::kNone;
+  }
+  const std::uint32_t newest_frame = report_.frame;
+  for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
+    const ConstraintId seed_id = store_.select_matched(draw_below(random_, matched));
+    const Constraint* seed = store_.find(seed_id);
+    if (!pool_.consistent(hypothesis, seed->query, seed->match, trajectory_,
+                          options_.consistency_threshold_m)) {
+      continue;
+    }
+    const std::uint32_t first = draw_below(random_, 4);
+    for (std::uint32_t n = 0; n < 4; ++n) {
+      const int* offset = kNeighbourOffsets[(first + n) % 4];
+      const std::int64_t query = std::int64_t{seed->query} + offset[0];
+      const std::int64_t match = std::int64_t{seed->match} + offset[1];
+      if (match < 0 || query > newest_frame) {
+        continue;
+      }
+      const auto q = static_cast<std::uint32_t>(query);
+      const auto m = static_cast<std::uint32_t>(match);
+      if (is_trivial(q, m) || store_.was_verified(q, m)) {
+        continue;
+      }
+      const ConstraintId held = store_.find_pair(q, m);
+      if (held != ConstraintStore::kNone) {
+        if (store_.find(held)->state == ConstraintState::kUnverified) {
+          return held;
+        }
+        continue;
+      }
+      const ConstraintStore::AddResult added = store_.add(q, m, 0.0F, ConstraintOrigin::kNeighbour);
+      if (added.added) {
+        return added.id;
+      }
+    }
+  }
+  return ConstraintStore::kNone;
+}
+
+void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
+  const StrategyProbabilities& p = options_.setting.probabilities;
+  // A bounded number of attempts: each either verifies one constraint or finds nothing left.
+  const std::size_t attempts = 2 * options_.pairs_per_frame;
+  for (std::size_t attempt = 0;
+       attempt < attempts && report_.verification_count < options_.pairs_per_frame; ++attempt) {
+    const double u = random_.uniform_real();
+    const bool trajectory_rule = u < p.trajectory;
+    const bool neighbour_rule = !trajectory_rule && u < p.trajectory + p.neighbour;
+    ConstraintId id = ConstraintStore::kNone;
+    DrawRule rule = DrawRule::kUniform;
+    std::uint32_t hypothesis = VerificationRecord::kNoHypothesis;
+    if ((trajectory_rule || neighbour_rule) && times_sampled_.size() > 0) {
+      hypothesis = draw_hypothesis();
+      id = trajectory_rule ? draw_trajectory(hypothesis) : draw_neighbour(hypothesis);
+      rule = trajectory_rule ? DrawRule::kTrajectory : DrawRule::kNeighbour;
+      if (id == ConstraintStore::kNone) {
+        rule = DrawRule::kFallbackUniform;
+      }
+    }
+    if (id == ConstraintStore::kNone) {
+      id = draw_uniform();
+    }
+    if (id == ConstraintStore::kNone) {
+      break;  // nothing unverified is left
+    }
+    verify(id, rule, hypothesis, verifier);
+  }
+}
+
+void GuidedSampler::update_weights() noexcept {
+  const std::size_t slots = next_free_slot_;
+  std::size_t budget = options_.weight_checks_per_frame;
+  const std::uint64_t log_begin = matched_log_.oldest_sequence();
+  const std::uint64_t log_end = matched_log_.next_sequence();
+  std::uint64_t backlog = 0;
+  for (std::size_t visited = 0; visited < slots; ++visited) {
+    const std::uint32_t slot = weight_cursor_slot_;
+    Hypothesis& hypothesis = pool_.at(slot);
+    if (hypothesis.valid) {
+      if (hypothesis.matched_cursor < log_begin) {
+        statistics_.matched_log_lost += log_begin - hypothesis.matched_cursor;
+        hypothesis.matched_cursor = log_begin;
+      }
+      while (hypothesis.matched_cursor < log_end && budget > 0) {
+        const Constraint* constraint = store_.find(matched_log_.at(hypothesis.matched_cursor));
+        if (constraint != nullptr &&
+            pool_.consistent(slot, constraint->query, constraint->match, trajectory_,
+                             options_.consistency_threshold_m)) {
+          weights_.increment(slot);
+        }
+        ++hypothesis.matched_cursor;
+        --budget;
+        ++statistics_.weight_checks;
+      }
+      backlog += log_end - hypothesis.matched_cursor;
+    }
+    if (budget == 0) {
+      break;  // continue from this slot next frame
+    }
+    weight_cursor_slot_ = static_cast<std::uint32_t>((slot + 1) % slots);
+  }
+  statistics_.weight_backlog = backlog;
+}
+
+void GuidedSampler::build_window_hypothesis() noexcept {
+  if (!window_has_best_) {
+    return;
+  }
+  window_has_best_ = false;
+  std::uint32_t slot = 0;
+  bool replacing = false;
+  if (next_free_slot_ < pool_.capacity()) {
+    slot = next_free_slot_;
+  } else {
+    // Replacement rule: the lowest importance weight; among equals, the oldest.
+    const std::uint32_t lowest = weights_.key(weights_.at(0));
+    slot = weights_.at(0);
+    for (std::size_t rank = 1; rank < weights_.size(); ++rank) {
+      const std::uint32_t candidate = weights_.at(rank);
+      if (weights_.key(candidate) != lowest) {
+        break;
+      }
+      if (pool_.at(candidate).created_frame < pool_.at(slot).created_frame) {
+        slot = candidate;
+      }
+    }
+    replacing = true;
+  }
+  const std::uint64_t start = now_us();
+  const Status built = pool_.build(slot, window_best_query_, window_best_match_, report_.frame,
+                                   trajectory_, *solver_);
+  report_.solve_us += now_us() - start;
+  if (replacing) {
+    times_sampled_.remove(slot);
+    weights_.remove(slot);
+    ++statistics_.hypotheses_replaced;
+  }
+  if (!built.ok()) {
+    ++statistics_.hypothesis_solve_failures;
+    if (!replacing) {
+      return;  // the free slot stays free
+    }
+    pool_.invalidate(slot);
+    // A replaced slot whose new hypothesis failed is reused at the next window.
+    times_sampled_.insert(slot, 0);
+    weights_.insert(slot, 0);
+    return;
+  }
+  pool_.at(slot).matched_cursor = matched_log_.oldest_sequence();
+  if (!replacing) {
+    ++next_free_slot_;
+  }
+  times_sampled_.insert(slot, 0);
+  weights_.insert(slot, 0);
+  ++statistics_.hypotheses_built;
+  report_.hypothesis_built = true;
+  report_.hypothesis_slot = slot;
+}
+
+std::size_t GuidedSampler::storage_bytes() const noexcept {
+  const std::size_t m = options_.hypotheses.capacity;
+  return store_.storage_bytes() + trajectory_.storage_bytes() + pool_.storage_bytes() +
+         2 * m * 3 * sizeof(std::uint32_t) + matched_log_.storage_bytes() +
+         std::max(options_.pairs_per_frame, options_.candidates_per_frame) *
+             sizeof(VerificationRecord) +
+         options_.candidates_per_frame * sizeof(ConstraintId);
+}
+
+}  // namespace lcv

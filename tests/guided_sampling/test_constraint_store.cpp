@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include "allocation_guard.hpp"
+#include "lcv/guided_sampling/constraint_store.hpp"
+
+using lcv::ConstraintOrigin;
+using lcv::ConstraintState;
+using lcv::ConstraintStore;
+
+TEST(ConstraintStore, AddsFindsAndKeepsPairsUnique) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(10, 10).ok());
+  const auto first = store.add(20, 3, 0.5F, ConstraintOrigin::kRetrieval);
+  ASSERT_TRUE(first.added);
+  EXPECT_EQ(first.id, 0U);
+  const auto again = store.add(20, 3, 0.9F, ConstraintOrigin::kNeighbour);
+  EXPECT_FALSE(again.added);
+  EXPECT_EQ(again.id, first.id);
+  EXPECT_EQ(store.size(), 1U);
+  EXPECT_EQ(store.find(first.id)->score, 0.5F);
+  EXPECT_EQ(store.find_pair(20, 3), first.id);
+  EXPECT_EQ(store.find_pair(3, 20), ConstraintStore::kNone);
+  EXPECT_EQ(store.unverified_count(), 1U);
+}
+
+TEST(ConstraintStore, CapacityOneOverwritesAndForgetsTheOldest) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(1, 100).ok());
+  for (std::uint32_t i = 1; i <= 50; ++i) {
+    const auto result = store.add(100 + i, i, 1.0F, ConstraintOrigin::kRetrieval);
+    ASSERT_TRUE(result.added);
+    EXPECT_EQ(result.overwrote, i > 1);
+    EXPECT_EQ(store.size(), 1U);
+    EXPECT_EQ(store.unverified_count(), 1U);
+    EXPECT_EQ(store.find_pair(100 + i, i), result.id);
+    if (i > 1) {
+      EXPECT_EQ(store.find_pair(99 + i, i - 1), ConstraintStore::kNone);
+      EXPECT_EQ(store.find(result.id - 1), nullptr);
+    }
+  }
+  EXPECT_EQ(store.overwritten_count(), 49U);
+}
+
+TEST(ConstraintStore, VerificationMovesBetweenSetsAndIsNeverRepeated) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(4, 100).ok());
+  const auto a = store.add(10, 1, 1.0F, ConstraintOrigin::kRetrieval);
+  const auto b = store.add(11, 2, 1.0F, ConstraintOrigin::kRetrieval);
+  store.record_verification(a.id, 40, true);
+  store.record_verification(b.id, 3, false);
+  EXPECT_EQ(store.find(a.id)->state, ConstraintState::kMatched);
+  EXPECT_EQ(store.find(a.id)->inliers, 40U);
+  EXPECT_EQ(store.find(b.id)->state, ConstraintState::kRejected);
+  EXPECT_EQ(store.unverified_count(), 0U);
+  EXPECT_EQ(store.matched_count(), 1U);
+  EXPECT_EQ(store.select_matched(0), a.id);
+  // Push both out of the ring; the verified pairs must still be refused.
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    ASSERT_TRUE(store.add(200 + i, i, 1.0F, ConstraintOrigin::kRetrieval).added);
+  }
+  EXPECT_EQ(store.find(a.id), nullptr);
+  EXPECT_EQ(store.matched_count(), 0U);
+  EXPECT_TRUE(store.was_verified(10, 1));
+  EXPECT_FALSE(store.add(10, 1, 1.0F, ConstraintOrigin::kNeighbour).added);
+  EXPECT_FALSE(store.add(11, 2, 1.0F, ConstraintOrigin::kNeighbour).added);
+  EXPECT_EQ(store.refused_verified_count(), 2U);
+}
+
+TEST(ConstraintStore, SelectFollowsRingOrderAcrossWrapAround) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(5, 5).ok());
+  for (std::uint32_t i = 0; i < 7; ++i) {  // ids 2..6 held, slots wrapped
+    ASSERT_TRUE(store.add(100 + i, i, 1.0F, ConstraintOrigin::kRetrieval).added);
+  }
+  std::uint64_t sum = 0;
+  for (std::size_t k = 0; k < store.unverified_count(); ++k) {
+    const auto id = store.select_unverified(k);
+    ASSERT_NE(store.find(id), nullptr);
+    sum += id;
+  }
+  EXPECT_EQ(sum, 2U + 3U + 4U + 5U + 6U);
+}
+
+TEST(ConstraintStore, FullRingChurnAllocatesNothing) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(1000, 500).ok());
+  lcv::test::AllocationGuard guard;
+  for (std::uint32_t frame = 1; frame <= 2000; ++frame) {
+    for (std::uint32_t n = 0; n < 50; ++n) {
+      const auto result =
+          store.add(100000 + frame, n * 40 + frame % 40, 1.0F, ConstraintOrigin::kRetrieval);
+      if (result.added && n == 0) {
+        store.record_verification(result.id, frame % 20, frame % 3 == 0);
+      }
+    }
+  }
+  EXPECT_EQ(guard.allocations(), 0U);
+  EXPECT_EQ(store.size(), 1000U);
+  EXPECT_GT(store.overwritten_count(), 90000U);
+}

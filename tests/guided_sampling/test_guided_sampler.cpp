@@ -1,0 +1,195 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <vector>
+
+#include "allocation_guard.hpp"
+#include "lcv/guided_sampling/guided_sampler.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using lcv::test::SquareWorld;
+
+lcv::GuidedSamplerOptions small_options(int setting_number) {
+  lcv::GuidedSamplerOptions options;
+  options.setting = *lcv::paper_setting(setting_number);
+  options.pairs_per_frame = 5;
+  options.constraint_capacity = 20000;
+  options.verified_history = 20000;
+  options.frame_capacity = 4000;
+  options.hypotheses.capacity = 100;
+  options.hypotheses.cycle_nodes = 16;
+  options.matched_log_capacity = 1024;
+  options.seed = 7;
+  return options;
+}
+
+// Runs `frames` frames of the square world; calls `check` after every step.
+template <typename Check>
+void run(lcv::GuidedSampler& sampler, std::uint32_t frames, Check check) {
+  lcv::test::FunctionVerifier verifier(lcv::test::square_world_inliers);
+  lcv::Pcg32 retrieval(99, 1);
+  std::vector<lcv::RetrievalCandidate> candidates;
+  candidates.reserve(64);
+  for (std::uint32_t frame = 0; frame < frames; ++frame) {
+    const std::size_t count = SquareWorld::candidates(frame, retrieval, &candidates);
+    const lcv::StepReport& report =
+        sampler.step(SquareWorld::motion(frame), candidates.data(), count, verifier);
+    check(report);
+  }
+}
+
+}  // namespace
+
+TEST(GuidedSampler, VerifiesExactlyKPerFrameUnlessNothingIsLeft) {
+  for (const int setting : {1, 2, 3, 7, 11, 13}) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    ASSERT_TRUE(sampler.init(small_options(setting), &solver).ok());
+    std::uint64_t short_frames = 0;
+    run(sampler, 1200, [&](const lcv::StepReport& report) {
+      ASSERT_LE(report.verification_count, 5U);
+      if (report.verification_count < 5) {
+        // Fewer than K only when no unverified constraint is left.
+        ASSERT_EQ(sampler.constraints().unverified_count(), 0U) << "frame " << report.frame;
+        ++short_frames;
+      }
+      for (std::size_t n = 0; n < report.verification_count; ++n) {
+        const lcv::VerificationRecord& record = report.verifications[n];
+        ASSERT_GT(record.query, record.match);
+        ASSERT_EQ(record.matched, record.inliers >= 8U);
+      }
+    });
+    // Frames 0..99 have no candidates; the next few have only frame 0 to propose.
+    EXPECT_GE(short_frames, 100U) << "setting " << setting;
+    EXPECT_LE(short_frames, 105U) << "setting " << setting;
+    EXPECT_GE(sampler.statistics().verifications, 5U * 1095U) << "setting " << setting;
+    EXPECT_GT(sampler.statistics().hypotheses_built, 100U);
+  }
+}
+
+TEST(GuidedSampler, NeverVerifiesAPairTwice) {
+  lcv::test::LinearCycleSolver solver;
+  lcv::GuidedSampler sampler;
+  ASSERT_TRUE(sampler.init(small_options(4), &solver).ok());  // NS + TS
+  std::vector<std::uint64_t> pairs;
+  run(sampler, 1000, [&](const lcv::StepReport& report) {
+    for (std::size_t n = 0; n < report.verification_count; ++n) {
+      pairs.push_back((std::uint64_t{report.verifications[n].query} << 32U) |
+                      report.verifications[n].match);
+    }
+  });
+  std::sort(pairs.begin(), pairs.end());
+  EXPECT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end());
+  EXPECT_GT(sampler.statistics().draws_by_rule[static_cast<int>(lcv::DrawRule::kNeighbour)], 0U);
+}
+
+TEST(GuidedSampler, SameSeedSameDecisionsOtherSeedOthers) {
+  std::vector<std::uint64_t> first;
+  std::vector<std::uint64_t> second;
+  std::vector<std::uint64_t> other;
+  for (int run_index = 0; run_index < 3; ++run_index) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    lcv::GuidedSamplerOptions options = small_options(13);
+    options.seed = run_index == 2 ? 8 : 7;
+    ASSERT_TRUE(sampler.init(options, &solver).ok());
+    std::vector<std::uint64_t>& out = run_index == 0 ? first : run_index == 1 ? second : other;
+    run(sampler, 600, [&](const lcv::StepReport& report) {
+      for (std::size_t n = 0; n < report.verification_count; ++n) {
+        out.push_back(report.verifications[n].id);
+      }
+    });
+  }
+  EXPECT_EQ(first, second);
+  EXPECT_NE(first, other);
+}
+
+TEST(GuidedSampler, StepsAllocateNothingWithEveryRingWrapped) {
+  lcv::test::LinearCycleSolver solver;
+  lcv::GuidedSampler sampler;
+  lcv::GuidedSamplerOptions options = small_options(13);
+  options.constraint_capacity = 3000;  // 60 frames of candidates
+  options.verified_history = 2000;
+  options.frame_capacity = 1500;
+  options.hypotheses.capacity = 40;
+  options.matched_log_capacity = 64;
+  options.weight_checks_per_frame = 200;
+  ASSERT_TRUE(sampler.init(options, &solver).ok());
+  lcv::test::FunctionVerifier verifier(lcv::test::square_world_inliers);
+  lcv::Pcg32 retrieval(5, 5);
+  std::vector<lcv::RetrievalCandidate> candidates;
+  candidates.reserve(64);
+  std::uint64_t allocations = 0;
+  for (std::uint32_t frame = 0; frame < 5000; ++frame) {
+    const std::size_t count = SquareWorld::candidates(frame, retrieval, &candidates);
+    lcv::test::AllocationGuard guard;
+    const lcv::StepReport& report =
+        sampler.step(SquareWorld::motion(frame), candidates.data(), count, verifier);
+    allocations += guard.allocations();
+    ASSERT_EQ(report.frame, frame);
+  }
+  EXPECT_EQ(allocations, 0U);
+  // Every ring wrapped: constraints, verified history, trajectory, hypotheses, matched log.
+  EXPECT_GT(sampler.constraints().overwritten_count(), 100000U);
+  EXPECT_GT(sampler.statistics().verifications, 2000U);
+  EXPECT_FALSE(sampler.trajectory().contains(0));
+  EXPECT_GT(sampler.statistics().hypotheses_replaced, 0U);
+  EXPECT_GT(sampler.statistics().matched, 64U);
+}
+
+TEST(GuidedSampler, BaselinesVerifyTheCurrentFramesBestCandidates) {
+  for (const bool exhaustive : {false, true}) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    lcv::GuidedSamplerOptions options = small_options(1);
+    options.setting = exhaustive ? lcv::exhaustive_setting() : lcv::newest_first_setting();
+    ASSERT_TRUE(sampler.init(options, &solver).ok());
+    run(sampler, 400, [&](const lcv::StepReport& report) {
+      if (report.constraints_added == 0) {
+        ASSERT_EQ(report.verification_count, 0U);
+        return;
+      }
+      ASSERT_EQ(report.verification_count,
+                exhaustive ? report.constraints_added
+                           : std::min<std::size_t>(5, report.constraints_added));
+      for (std::size_t n = 0; n < report.verification_count; ++n) {
+        ASSERT_EQ(report.verifications[n].query, report.frame);  // the current frame only
+        if (n > 0) {
+          ASSERT_GE(sampler.constraints().find(report.verifications[n - 1].id)->score,
+                    sampler.constraints().find(report.verifications[n].id)->score);
+        }
+      }
+    });
+  }
+}
+
+TEST(GuidedSampler, TrajectorySamplingFindsMoreTrueLoopsThanUniform) {
+  double matched_ratio[2] = {0.0, 0.0};
+  const int settings[2] = {1, 3};  // uniform vs TS with uniform hypotheses
+  for (int s = 0; s < 2; ++s) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    ASSERT_TRUE(sampler.init(small_options(settings[s]), &solver).ok());
+    run(sampler, 1500, [](const lcv::StepReport&) {});
+    matched_ratio[s] = static_cast<double>(sampler.statistics().matched) /
+                       static_cast<double>(sampler.statistics().verifications);
+  }
+  // With the square world's hypotheses, TS draws constraints that hypotheses make consistent.
+  std::printf("matched ratio: uniform %.3f, TS %.3f\n", matched_ratio[0], matched_ratio[1]);
+  EXPECT_GT(matched_ratio[1], 1.5 * matched_ratio[0])
+      << "uniform " << matched_ratio[0] << ", TS " << matched_ratio[1];
+}
+
+TEST(GuidedSampler, InitRejectsBadOptions) {
+  lcv::test::LinearCycleSolver solver;
+  lcv::GuidedSampler sampler;
+  lcv::GuidedSamplerOptions options = small_options(1);
+  EXPECT_FALSE(sampler.init(options, nullptr).ok());
+  options.setting.probabilities.trajectory = 0.8;
+  options.setting.probabilities.neighbour = 0.5;
+  const lcv::Status status = sampler.init(options, &solver);
+  EXPECT_EQ(status.code(), lcv::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(status.message()).find("P_TS + P_NS <= 1"), std::string::npos);
+}

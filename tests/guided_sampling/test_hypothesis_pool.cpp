@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include "allocation_guard.hpp"
+#include "lcv/guided_sampling/hypothesis_pool.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+// A straight corridor along x, 1 m per frame, frames 0..200.
+void fill_straight_trajectory(lcv::OdometryTrajectory* trajectory) {
+  ASSERT_TRUE(trajectory->init(500).ok());
+  for (int frame = 0; frame <= 200; ++frame) {
+    trajectory->append(lcv::SE2(1.0, 0.0, 0.0));
+  }
+}
+
+}  // namespace
+
+TEST(OdometryTrajectory, ComposesMotionsAndCountsDistance) {
+  lcv::OdometryTrajectory trajectory;
+  ASSERT_TRUE(trajectory.init(3).ok());
+  trajectory.append(lcv::SE2(5.0, 5.0, 1.0));  // first frame: the identity
+  trajectory.append(lcv::SE2(1.0, 0.0, M_PI / 2));
+  trajectory.append(lcv::SE2(1.0, 0.0, 0.0));
+  EXPECT_NEAR(trajectory.pose(0).x(), 0.0, 1e-12);
+  EXPECT_NEAR(trajectory.pose(2).x(), 1.0, 1e-12);
+  EXPECT_NEAR(trajectory.pose(2).y(), 1.0, 1e-12);
+  EXPECT_NEAR(trajectory.distance(2), 2.0, 1e-12);
+  trajectory.append(lcv::SE2(1.0, 0.0, 0.0));
+  EXPECT_FALSE(trajectory.contains(0));  // capacity 3: frame 0 left
+  EXPECT_EQ(trajectory.frame_count(), 4U);
+}
+
+TEST(HypothesisPool, PrefixStaysCycleBendsSuffixMovesRigidly) {
+  lcv::OdometryTrajectory trajectory;
+  fill_straight_trajectory(&trajectory);
+  lcv::HypothesisPool pool;
+  lcv::HypothesisOptions options;
+  options.capacity = 2;
+  options.cycle_nodes = 11;
+  ASSERT_TRUE(pool.init(options).ok());
+  lcv::test::LinearCycleSolver solver;
+  // Loop: frame 150 is the same place as frame 50 (odometry says they are 100 m apart).
+  ASSERT_TRUE(pool.build(0, 150, 50, 155, trajectory, solver).ok());
+  EXPECT_EQ(solver.calls, 1U);
+  Eigen::Vector2d p;
+  ASSERT_TRUE(pool.position(0, 20, trajectory, &p));
+  EXPECT_NEAR(p.x(), 20.0, 1e-4);  // prefix: odometry
+  ASSERT_TRUE(pool.position(0, 150, trajectory, &p));
+  EXPECT_NEAR(p.x(), 50.0, 1e-3);  // the loop closes
+  ASSERT_TRUE(pool.position(0, 100, trajectory, &p));
+  EXPECT_NEAR(p.x(), 50.0, 1e-3);  // node 5 of 11: half-way, moved by half the error
+  ASSERT_TRUE(pool.position(0, 180, trajectory, &p));
+  EXPECT_NEAR(p.x(), 80.0, 1e-3);  // suffix: rigidly with frame 150
+  EXPECT_TRUE(pool.consistent(0, 150, 50, trajectory, 10.0));
+  EXPECT_TRUE(pool.consistent(0, 155, 55, trajectory, 10.0));   // suffix 155 -> 55 m
+  EXPECT_TRUE(pool.consistent(0, 120, 50, trajectory, 10.0));   // node 7: 120 - 70 = 50 m
+  EXPECT_FALSE(pool.consistent(0, 180, 20, trajectory, 10.0));  // 80 m vs 20 m
+  EXPECT_FALSE(pool.consistent(0, 10, 0, trajectory, 5.0));
+  EXPECT_EQ(pool.node_frame(150, 50, 0), 50U);
+  EXPECT_EQ(pool.node_frame(150, 50, 10), 150U);
+  pool.invalidate(0);
+  EXPECT_FALSE(pool.consistent(0, 150, 50, trajectory, 10.0));
+}
+
+TEST(HypothesisPool, ShortCyclesAndRebuildsAllocateNothing) {
+  lcv::OdometryTrajectory trajectory;
+  fill_straight_trajectory(&trajectory);
+  lcv::HypothesisPool pool;
+  lcv::HypothesisOptions options;
+  options.capacity = 4;
+  options.cycle_nodes = 32;  // more nodes than frames in the cycle: duplicates are fine
+  ASSERT_TRUE(pool.init(options).ok());
+  lcv::test::LinearCycleSolver solver;
+  lcv::test::AllocationGuard guard;
+  for (std::uint32_t i = 0; i < 100; ++i) {
+    ASSERT_TRUE(pool.build(i % 4, 30 + i, 20 + i, 200, trajectory, solver).ok());
+  }
+  EXPECT_EQ(guard.allocations(), 0U);
+  Eigen::Vector2d p;
+  ASSERT_TRUE(pool.position(3, 129, trajectory, &p));  // loop (129, 119): closes
+  EXPECT_NEAR(p.x(), 119.0, 1e-3);
+  EXPECT_FALSE(pool.build(0, 10, 10, 11, trajectory, solver).ok());  // query must exceed match
+}
