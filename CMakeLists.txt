@@ -31,15 +31,16 @@ include(LcvDependencies)
 
 # The library modules in dependency order (docs/architecture.md): lib/<module>, tests/<module>.
 set(LCV_MODULES core geometry pose_graph features verification place_recognition guided_sampling
+                evaluation
                 capture odometry pipeline)
 
 add_subdirectory(lib)
 add_subdirectory(port)
-add_subdirectory(firmware_demo)
-
 if(LCV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# After tests/: the tools may link the allocation guard of tests/support to report allocations.
+add_subdirectory(firmware_demo)
 
 include(LcvInstall)

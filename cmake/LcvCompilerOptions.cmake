@@ -5,6 +5,11 @@ target_compile_options(lcv_compile_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wnon-virtual-dtor
   -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wdouble-promotion
   -Wformat=2 -Wimplicit-fallthrough)
+# Every x86-64 CPU since 2008 has POPCNT; without the flag GCC calls libgcc's __popcountdi2 for
+# __builtin_popcountll (measured: 7 % of lcv_eval's instructions). aarch64 inlines CNT by default.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_options(lcv_compile_options INTERFACE -mpopcnt)
+endif()
 if(LCV_WARNINGS_AS_ERRORS)
   target_compile_options(lcv_compile_options INTERFACE -Werror)
 endif()

@@ -51,7 +51,7 @@ class FixedHashMap {
       slots *= 2;
     }
     keys_.reset(new (std::nothrow) std::uint64_t[slots]);
-    values_.reset(new (std::nothrow) Value[slots]);
+    values_.reset(new (std::nothrow) Value[slots]());  // value-initialised: pages touched at init
     if (!keys_ || !values_) {
       return Status::error(StatusCode::kCapacityExceeded, "FixedHashMap: cannot allocate %zu slots",
                            slots);

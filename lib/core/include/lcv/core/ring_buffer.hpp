@@ -156,7 +156,7 @@ class RingBuffer : public RingBufferBase<T> {
     if (capacity == 0) {
       return Status::error(StatusCode::kInvalidArgument, "RingBuffer capacity must be at least 1");
     }
-    storage_.reset(new (std::nothrow) T[capacity]);
+    storage_.reset(new (std::nothrow) T[capacity]());  // value-initialised: pages touched at init
     if (!storage_) {
       return Status::error(StatusCode::kCapacityExceeded,
                            "RingBuffer: cannot allocate %zu slots of %zu bytes", capacity,

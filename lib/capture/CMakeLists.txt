@@ -1,0 +1,15 @@
+# lcv::capture — getting grey images into the pipeline: PGM image files (own reader/writer),
+# camera calibration (YAML through cv::FileStorage, lcv's layout and EuRoC's sensor.yaml), and
+# stereo rectification (maps from calib3d, applied by lcv's own fixed-point lookup table).
+# Depends on lcv::core, OpenCV core and calib3d (init only), Eigen.
+lcv_add_module(capture
+  SOURCES
+    src/calibration.cpp
+    src/pgm.cpp
+    src/rectification.cpp
+  PUBLIC_DEPENDS
+    lcv::core
+    lcv_deps::opencv_core
+    Eigen3::Eigen
+  PRIVATE_DEPENDS
+    lcv_deps::opencv_calib3d)

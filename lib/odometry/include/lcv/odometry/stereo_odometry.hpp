@@ -1,0 +1,186 @@
+// StereoOdometry: frame-to-frame stereo visual odometry on rectified images, in the spirit of
+// libviso2 / StereoScan (A. Geiger, J. Ziegler, C. Stiller, "StereoScan: Dense 3d reconstruction
+// in real-time", IV 2011, section III): features in both images, stereo matches along image rows,
+// triangulation, temporal matches to the previous frame, and the motion minimising the
+// reprojection error into the current left and right images (their eq. 1-2) by RANSAC over
+// 3-point samples with Gauss-Newton, then Gauss-Newton refinement on all inliers.
+//
+// Per frame (process()):
+//   1. ORB with grid bucketing in the left and the right image (OrbExtractor).
+//   2. Stereo: for each left feature the right features within row_tolerance of its row and with
+//      disparity in [min_disparity, max_disparity] (a row index built by counting sort); nearest
+//      by Hamming distance with a ratio test. Triangulation: Z = f b / d, X = (u - c_x) Z / f,
+//      Y = (v - c_y) Z / f.
+//   3. Temporal: the current left features against the previous frame's triangulated ones
+//      (HammingMatcher, ratio + mutual check), image displacement <= max_displacement.
+//   4. Motion: X_current = R X_previous + t. RANSAC: `ransac_iterations` samples of 3 matches from
+//      a seeded Pcg32, each solved by `sample_iterations` Gauss-Newton steps from the identity
+//      (left-multiplied so(3) x R^3 increments, 6x6 normal equations); inlier iff its reprojection
+//      error (left 2D error, right horizontal error when the current feature has a stereo match)
+//      is below inlier_threshold pixels. Then `refinement_iterations` steps on all inliers.
+//   5. Validity: at least min_inliers inliers, |t| <= max_translation, rotation angle <=
+//      max_rotation. Otherwise the result is invalid and says why.
+//
+// Output: `motion` is the pose of the current left camera in the previous left camera frame
+// (T_previous_current, the inverse of (R, t) above): pose_k = pose_{k-1} * motion.
+// Documented fallback: when a frame is invalid, `motion` holds the last valid motion (constant
+// velocity; identity before the first valid frame) and `fallback_used` is true; the caller may use
+// it or drop the frame. The next frame is always matched against the last processed frame (the
+// chain restarts from an invalid frame; no older frame is kept).
+//
+// Contract
+// - init() allocates everything: two FeatureSets and the per-feature arrays for two frames
+//   (about 200 bytes per feature), the row index (4 bytes per image row + 4 per feature).
+// - process() allocates only inside OpenCV's ORB (see orb_extractor.hpp: bounded by the image size
+//   and candidate count, measured in tests/features); lcv's own steps never allocate.
+// - Worst-case cost for F features: 2 ORB extractions + F * (candidates in 2 row_tolerance + 1
+//   rows) + F^2 Hamming distances + ransac_iterations * (sample_iterations * 3-point GN + F
+//   reprojections) + refinement_iterations * F. Measured by lcv_bench_verify (vo_ms_median).
+// - Deterministic: the RANSAC generator is re-seeded from options.seed and the frame count.
+// - Preconditions: rectified CV_8UC1 images of the camera's size (row-aligned, equal intrinsics).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "lcv/core/status.hpp"
+#include "lcv/features/feature_set.hpp"
+#include "lcv/features/hamming_matcher.hpp"
+#include "lcv/features/orb_extractor.hpp"
+
+namespace lcv {
+
+/// A rigid motion: X' = rotation * X + translation.
+struct RigidMotion {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  [[nodiscard]] RigidMotion inverse() const noexcept {
+    RigidMotion result;
+    result.rotation = rotation.transpose();
+    result.translation = -(rotation.transpose() * translation);
+    return result;
+  }
+  [[nodiscard]] RigidMotion operator*(const RigidMotion& other) const noexcept {
+    RigidMotion result;
+    result.rotation = rotation * other.rotation;
+    result.translation = rotation * other.translation + translation;
+    return result;
+  }
+  /// Rotation angle in radians, in [0, pi].
+  [[nodiscard]] double angle() const noexcept;
+};
+
+/// The rectified stereo camera (both images share it; the right camera sits at +baseline on x).
+struct StereoCameraModel {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  double focal = 0.0;  ///< pixels
+  double center_x = 0.0;
+  double center_y = 0.0;
+  double baseline = 0.0;  ///< metres
+};
+
+struct StereoOdometryOptions {
+  OrbOptions features;
+  /// Stereo matches: |row difference| <= row_tolerance px, disparity in [min, max] px.
+  float row_tolerance = 2.0F;
+  float min_disparity = 1.0F;
+  float max_disparity = 160.0F;
+  /// Stereo matching: ratio and largest Hamming distance (a row band has few candidates, so the
+  /// ratio can be loose).
+  float stereo_ratio = 0.9F;
+  std::uint32_t stereo_max_distance = 64;
+  /// Temporal matching (HammingMatcher).
+  HammingMatchOptions temporal_matching = {0.8F, 64, true};
+  /// Largest image displacement of a feature between consecutive frames, pixels.
+  float max_displacement = 150.0F;
+  std::uint32_t ransac_iterations = 100;
+  std::uint32_t sample_iterations = 8;
+  std::uint32_t refinement_iterations = 10;
+  /// Reprojection error of an inlier, pixels (libviso2's default is 2).
+  double inlier_threshold = 2.0;
+  /// Validity: fewest inliers, largest translation (m) and rotation (rad) per frame.
+  std::uint32_t min_inliers = 20;
+  double max_translation = 0.5;
+  double max_rotation = 0.35;
+  std::uint64_t seed = 0x6c63762d766f0001ULL;
+};
+
+enum class OdometryStatus : std::uint8_t {
+  kValid,               ///< motion estimated and plausible
+  kFirstFrame,          ///< no previous frame yet (motion = identity)
+  kInvalidImage,        ///< wrong image size or type, or feature extraction failed
+  kTooFewStereoPoints,  ///< previous frame had fewer than min_inliers triangulated points
+  kTooFewMatches,       ///< fewer than min_inliers temporal matches
+  kTooFewInliers,       ///< RANSAC found fewer than min_inliers inliers
+  kImplausibleMotion,   ///< translation or rotation above the bounds
+};
+
+/// Short lower-case name of a status, e.g. "too few inliers".
+const char* odometry_status_name(OdometryStatus status) noexcept;
+
+struct OdometryResult {
+  /// T_previous_current (see the header comment); the fallback when !valid.
+  RigidMotion motion;
+  bool valid = false;
+  bool fallback_used = false;
+  OdometryStatus status = OdometryStatus::kFirstFrame;
+  std::uint32_t left_features = 0;
+  std::uint32_t right_features = 0;
+  std::uint32_t stereo_matches = 0;
+  std::uint32_t temporal_matches = 0;
+  std::uint32_t inliers = 0;
+  /// Root mean square reprojection error of the inliers, pixels.
+  double inlier_rms_error = 0.0;
+};
+
+/// One stereo match of the current frame (for tests and tools).
+struct StereoMatch {
+  std::uint32_t left = 0;
+  std::uint32_t right = 0;
+  float left_x = 0, left_y = 0, right_x = 0, right_y = 0;
+};
+
+class StereoOdometry {
+ public:
+  StereoOdometry() noexcept;
+  ~StereoOdometry();
+  StereoOdometry(const StereoOdometry&) = delete;
+  StereoOdometry& operator=(const StereoOdometry&) = delete;
+
+  [[nodiscard]] Status init(const StereoCameraModel& camera, const StereoOdometryOptions& options);
+
+  /// Processes the next rectified stereo frame. See the contract above.
+  OdometryResult process(const cv::Mat& left, const cv::Mat& right) noexcept;
+
+  /// Forgets the previous frame (the next one is a first frame).
+  void reset() noexcept;
+
+  /// Stereo matches of the last processed frame.
+  [[nodiscard]] const StereoMatch* stereo_matches() const noexcept;
+  [[nodiscard]] std::uint32_t stereo_match_count() const noexcept;
+
+  [[nodiscard]] const StereoOdometryOptions& options() const noexcept { return options_; }
+
+ private:
+  struct Frame;
+  struct Workspace;
+  void match_stereo(Frame& frame) noexcept;
+  OdometryResult estimate(const Frame& previous, Frame& current) noexcept;
+
+  StereoCameraModel camera_;
+  StereoOdometryOptions options_;
+  OrbExtractor extractor_;
+  HammingMatcher temporal_matcher_;
+  std::unique_ptr<Frame> frames_[2];
+  std::unique_ptr<Workspace> workspace_;
+  int current_ = 0;
+  bool has_previous_ = false;
+  std::uint64_t frame_count_ = 0;
+  RigidMotion last_valid_motion_;
+};
+
+}  // namespace lcv

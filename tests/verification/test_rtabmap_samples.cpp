@@ -1,0 +1,141 @@
+// The pair verifier on the 84 real images of rtabmap_samples: every ground-truth loop pair and as
+// many non-loop pairs (seeded draw, real_images.hpp), precision and recall over TH = 8..16.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "lcv/features/frame_store.hpp"
+#include "lcv/features/orb_extractor.hpp"
+#include "lcv/verification/pair_verifier.hpp"
+#include "real_images.hpp"
+
+namespace lcv {
+namespace {
+
+constexpr int kImageCount = 84;
+constexpr std::uint64_t kNonLoopSeed = 2024;
+
+struct Curve {
+  double precision[17] = {};
+  double recall[17] = {};
+};
+
+class RtabmapSamples : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string folder = test::data_path("images/rtabmap_samples/");
+    if (!test::file_exists(folder + "loops_groundtruth.csv")) {
+      GTEST_SKIP() << "real images not found in " << folder << " (../shared/data is not present)";
+    }
+    loops_ = test::load_rtabmap_loops(folder + "loops_groundtruth.csv");
+    ASSERT_EQ(loops_.size(), 228U);
+    non_loops_ = test::draw_rtabmap_non_loops(loops_, kImageCount, kNonLoopSeed);
+    ASSERT_EQ(non_loops_.size(), loops_.size());
+    OrbExtractor extractor;
+    ASSERT_TRUE(extractor.init(OrbOptions{}).ok());
+    ASSERT_TRUE(store_.init(kImageCount + 1, 500).ok());
+    FeatureSet features;
+    ASSERT_TRUE(features.init(500).ok());
+    for (int image = 1; image <= kImageCount; ++image) {
+      const cv::Mat grey = test::load_grey(folder + std::to_string(image) + ".pgm");
+      ASSERT_FALSE(grey.empty());
+      ASSERT_TRUE(extractor.extract(grey, &features).ok());
+      ASSERT_TRUE(store_.store(static_cast<FrameIndex>(image), features.view()).ok());
+    }
+  }
+
+  Curve evaluate(const PairVerifierOptions& options, bool print) {
+    PairVerifier verifier;
+    EXPECT_TRUE(verifier.init(&store_, options).ok());
+    std::vector<std::uint32_t> loop_inliers;
+    std::vector<std::uint32_t> non_loop_inliers;
+    for (const auto& [query, match] : loops_) {
+      const VerificationResult r =
+          verifier.verify(static_cast<FrameIndex>(query), static_cast<FrameIndex>(match));
+      EXPECT_TRUE(r.available);
+      loop_inliers.push_back(r.inliers);
+    }
+    for (const auto& [query, match] : non_loops_) {
+      const VerificationResult r =
+          verifier.verify(static_cast<FrameIndex>(query), static_cast<FrameIndex>(match));
+      EXPECT_TRUE(r.available);
+      non_loop_inliers.push_back(r.inliers);
+    }
+    Curve curve;
+    for (std::uint32_t threshold = 8; threshold <= 16; ++threshold) {
+      std::size_t true_positives = 0;
+      std::size_t false_positives = 0;
+      for (const std::uint32_t inliers : loop_inliers) {
+        true_positives += inliers >= threshold ? 1U : 0U;
+      }
+      for (const std::uint32_t inliers : non_loop_inliers) {
+        false_positives += inliers >= threshold ? 1U : 0U;
+      }
+      const std::size_t accepted = true_positives + false_positives;
+      curve.precision[threshold] =
+          accepted == 0 ? 1.0 : static_cast<double>(true_positives) / static_cast<double>(accepted);
+      curve.recall[threshold] =
+          static_cast<double>(true_positives) / static_cast<double>(loop_inliers.size());
+      if (print) {
+        std::printf(
+            "TH %2u: precision %.3f recall %.3f (TP %zu FP %zu of %zu loops, %zu non-loops)\n",
+            threshold, curve.precision[threshold], curve.recall[threshold], true_positives,
+            false_positives, loop_inliers.size(), non_loop_inliers.size());
+      }
+    }
+    return curve;
+  }
+
+  std::vector<std::pair<int, int>> loops_;
+  std::vector<std::pair<int, int>> non_loops_;
+  FrameStore store_;
+};
+
+// Floors measured on x86-64 with the default options (OrbOptions{}, PairVerifierOptions{}):
+// precision 0.804 (TH 8) rising to 1.000 (TH 15, 16); recall 0.789 (TH 8) falling to 0.711
+// (TH 16). The floors leave about 0.05 for ORB differences between OpenCV's SSE and NEON code
+// paths (aarch64 under qemu). For comparison, OpenCV's path (cross-check + FM_RANSAC 2 px) on the
+// same pairs has precision 0.50 and recall 0.94 at TH 8 (lcv_bench_verify): it accepts almost
+// every pair.
+constexpr double kPrecisionFloor = 0.75;
+constexpr double kRecallFloor = 0.66;
+constexpr double kPrecisionFloorAtSixteen = 0.95;
+
+TEST_F(RtabmapSamples, PrecisionRecallOverThresholds) {
+  const Curve curve = evaluate(PairVerifierOptions{}, true);
+  for (std::uint32_t threshold = 8; threshold <= 16; ++threshold) {
+    EXPECT_GE(curve.precision[threshold], kPrecisionFloor) << "TH " << threshold;
+    EXPECT_GE(curve.recall[threshold], kRecallFloor) << "TH " << threshold;
+  }
+  EXPECT_GE(curve.precision[16], kPrecisionFloorAtSixteen);
+  // A higher threshold can only accept fewer pairs.
+  for (std::uint32_t threshold = 9; threshold <= 16; ++threshold) {
+    EXPECT_LE(curve.recall[threshold], curve.recall[threshold - 1]);
+  }
+}
+
+// The sweep behind the defaults (run with --gtest_also_run_disabled_tests): the ratio test trades
+// recall for precision; without it (ratio 1.0, the cross-check alone, as OpenCV's path) recall
+// reaches 0.92 at precision 0.51.
+TEST_F(RtabmapSamples, DISABLED_Sweep) {
+  for (float ratio : {0.7F, 0.8F, 0.9F, 1.0F}) {
+    for (float threshold : {1.4F, 2.0F}) {
+      PairVerifierOptions options;
+      options.matching.ratio = ratio;
+      options.matching.max_distance = ratio < 1.0F ? 80U : 256U;
+      options.ransac.sampson_threshold = threshold;
+      const Curve c = evaluate(options, false);
+      std::printf(
+          "ratio %.2f Sampson %.1f px: TH8 P %.3f R %.3f | TH12 P %.3f R %.3f | TH16 P %.3f R "
+          "%.3f\n",
+          static_cast<double>(ratio), static_cast<double>(threshold), c.precision[8], c.recall[8],
+          c.precision[12], c.recall[12], c.precision[16], c.recall[16]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lcv
