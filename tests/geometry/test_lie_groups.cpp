@@ -1,5 +1,5 @@
-// Tests of SE2, SE3 and the SO(3) helpers: exp/log round trips, group identities, and every analytic
-// Jacobian against central differences (GTSAM-style numeric checks).
+// Tests of SE2, SE3 and the SO(3) helpers: exp/log round trips, group identities, and every
+// analytic Jacobian against central differences (GTSAM-style numeric checks).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +10,7 @@
 
 namespace {
 
-constexpr double kStep = 1e-6;          // central-difference step
+constexpr double kStep = 1e-6;  // central-difference step
 constexpr double kJacobianTolerance = 1e-6;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -69,12 +69,12 @@ lcv::SE3::Tangent se3_tangent(double x, double y, double z, double a, double b, 
 // Tangents covering a general case, small angles (the Taylor branches), the branch boundaries and
 // angles close to pi.
 const lcv::SE2::Tangent kSe2Tangents[] = {
-    se2_tangent(0.3, -1.2, 0.7),  se2_tangent(2.0, 0.5, -2.9),   se2_tangent(-0.4, 0.1, 1e-3),
-    se2_tangent(1.0, 2.0, 1e-9),  se2_tangent(0.0, 0.0, 0.0),    se2_tangent(0.5, -0.5, 0.0099),
+    se2_tangent(0.3, -1.2, 0.7),    se2_tangent(2.0, 0.5, -2.9), se2_tangent(-0.4, 0.1, 1e-3),
+    se2_tangent(1.0, 2.0, 1e-9),    se2_tangent(0.0, 0.0, 0.0),  se2_tangent(0.5, -0.5, 0.0099),
     se2_tangent(0.5, -0.5, 0.0101), se2_tangent(-3.0, 1.0, 3.1)};
 
 const lcv::SE3::Tangent kSe3Tangents[] = {
-    se3_tangent(0.3, -1.2, 0.4, 0.2, -0.5, 0.7),   se3_tangent(2.0, 0.5, -1.0, 1.5, 1.0, -1.2),
+    se3_tangent(0.3, -1.2, 0.4, 0.2, -0.5, 0.7),    se3_tangent(2.0, 0.5, -1.0, 1.5, 1.0, -1.2),
     se3_tangent(-0.4, 0.1, 0.2, 1e-3, -2e-3, 5e-4), se3_tangent(1.0, 2.0, 3.0, 1e-9, 0.0, -1e-9),
     se3_tangent(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),      se3_tangent(0.5, -0.5, 0.2, 0.0099, 0.0, 0.0),
     se3_tangent(0.5, -0.5, 0.2, 0.0, 0.0501, 0.0),  se3_tangent(0.5, -0.5, 0.2, 0.0, 0.0499, 0.0),
@@ -84,10 +84,9 @@ void expect_near(const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expected,
                  const char* what) {
   ASSERT_EQ(actual.rows(), expected.rows());
   ASSERT_EQ(actual.cols(), expected.cols());
-  EXPECT_LE((actual - expected).cwiseAbs().maxCoeff(), tolerance)
-      << what << "\nactual:\n"
-      << actual << "\nexpected:\n"
-      << expected;
+  EXPECT_LE((actual - expected).cwiseAbs().maxCoeff(), tolerance) << what << "\nactual:\n"
+                                                                  << actual << "\nexpected:\n"
+                                                                  << expected;
 }
 
 }  // namespace
@@ -97,7 +96,7 @@ using lcv::SE3;
 
 TEST(So3, ExpLogRoundTripAndJacobians) {
   const Eigen::Vector3d phis[] = {{0.2, -0.5, 0.7}, {1e-3, 2e-3, -1e-3}, {0.0, 0.0, 0.0},
-                                  {1e-8, 0.0, 0.0}, {0.0, 3.1, 0.0},      {0.0099, 0.0, 0.0}};
+                                  {1e-8, 0.0, 0.0}, {0.0, 3.1, 0.0},     {0.0099, 0.0, 0.0}};
   for (const Eigen::Vector3d& phi : phis) {
     Eigen::Matrix3d jr;
     const Eigen::Quaterniond q = lcv::so3_exp(phi, &jr);
@@ -170,10 +169,10 @@ TEST(Se2, JacobiansMatchNumericDifferentiation) {
     const SE2 x = SE2::exp(tau);
     SE2::Jacobian analytic;
     static_cast<void>(SE2::exp(tau, &analytic));
-    expect_near(analytic, numeric_tangent_jacobian<SE2>(tau, [](const SE2::Tangent& t) {
-                  return SE2::exp(t);
-                }),
-                kJacobianTolerance, "SE2 exp");
+    expect_near(
+        analytic,
+        numeric_tangent_jacobian<SE2>(tau, [](const SE2::Tangent& t) { return SE2::exp(t); }),
+        kJacobianTolerance, "SE2 exp");
     static_cast<void>(x.log(&analytic));
     expect_near(analytic, numeric_log_jacobian(x), kJacobianTolerance, "SE2 log");
     static_cast<void>(x.inverse(&analytic));
@@ -225,10 +224,10 @@ TEST(Se3, JacobiansMatchNumericDifferentiation) {
     const SE3 x = SE3::exp(tau);
     SE3::Jacobian analytic;
     static_cast<void>(SE3::exp(tau, &analytic));
-    expect_near(analytic, numeric_tangent_jacobian<SE3>(tau, [](const SE3::Tangent& t) {
-                  return SE3::exp(t);
-                }),
-                kJacobianTolerance, "SE3 exp");
+    expect_near(
+        analytic,
+        numeric_tangent_jacobian<SE3>(tau, [](const SE3::Tangent& t) { return SE3::exp(t); }),
+        kJacobianTolerance, "SE3 exp");
     static_cast<void>(x.log(&analytic));
     expect_near(analytic, numeric_log_jacobian(x), kJacobianTolerance, "SE3 log");
     static_cast<void>(x.inverse(&analytic));

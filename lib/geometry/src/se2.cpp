@@ -16,17 +16,17 @@ SE2::Jacobian se2_right_jacobian(const SE2::Tangent& tau) noexcept {
   const double theta = tau.z();
   const double theta_sq = theta * theta;
   const double magnitude = std::abs(theta);
-  const double a = detail::sin_by_theta(magnitude, theta_sq);                    // sin / theta
-  const double c = detail::one_minus_cos_by_theta_sq(magnitude, theta_sq);       // (1-cos)/theta^2
-  const double d = detail::theta_minus_sin_by_theta_cube(magnitude, theta_sq);   // (t-sin)/t^3
-  const double b = c * theta;                                                    // (1-cos)/theta
+  const double a = detail::sin_by_theta(magnitude, theta_sq);                   // sin / theta
+  const double c = detail::one_minus_cos_by_theta_sq(magnitude, theta_sq);      // (1-cos)/theta^2
+  const double d = detail::theta_minus_sin_by_theta_cube(magnitude, theta_sq);  // (t-sin)/t^3
+  const double b = c * theta;                                                   // (1-cos)/theta
   const double rho_x = tau.x();
   const double rho_y = tau.y();
   SE2::Jacobian jacobian;
   // (theta rho_x - rho_y + rho_y cos - rho_x sin) / theta^2 = rho_x theta d - rho_y c, and
   // (rho_x + theta rho_y - rho_x cos - rho_y sin) / theta^2 = rho_x c + rho_y theta d.
   jacobian << a, b, rho_x * theta * d - rho_y * c,  //
-      -b, a, rho_x * c + rho_y * theta * d,          //
+      -b, a, rho_x * c + rho_y * theta * d,         //
       0.0, 0.0, 1.0;
   return jacobian;
 }
@@ -100,8 +100,8 @@ SE2 SE2::inverse(Jacobian* jacobian) const noexcept {
   return SE2(-(rotation_matrix().transpose() * translation_), -angle_);
 }
 
-SE2 SE2::compose(const SE2& other, Jacobian* jacobian_this, Jacobian* jacobian_other) const
-    noexcept {
+SE2 SE2::compose(const SE2& other, Jacobian* jacobian_this,
+                 Jacobian* jacobian_other) const noexcept {
   if (jacobian_this != nullptr) {
     *jacobian_this = other.inverse().adjoint();
   }
@@ -111,8 +111,8 @@ SE2 SE2::compose(const SE2& other, Jacobian* jacobian_this, Jacobian* jacobian_o
   return SE2(translation_ + rotation_matrix() * other.translation_, angle_ + other.angle_);
 }
 
-SE2 SE2::between(const SE2& other, Jacobian* jacobian_this, Jacobian* jacobian_other) const
-    noexcept {
+SE2 SE2::between(const SE2& other, Jacobian* jacobian_this,
+                 Jacobian* jacobian_other) const noexcept {
   const SE2 result(rotation_matrix().transpose() * (other.translation_ - translation_),
                    other.angle_ - angle_);
   if (jacobian_this != nullptr) {

@@ -19,7 +19,8 @@ Eigen::Matrix3d se3_v(const Eigen::Vector3d& phi) noexcept {
   const double theta_sq = phi.squaredNorm();
   const double theta = std::sqrt(theta_sq);
   const Eigen::Matrix3d phi_hat = skew(phi);
-  return Eigen::Matrix3d::Identity() + detail::one_minus_cos_by_theta_sq(theta, theta_sq) * phi_hat +
+  return Eigen::Matrix3d::Identity() +
+         detail::one_minus_cos_by_theta_sq(theta, theta_sq) * phi_hat +
          detail::theta_minus_sin_by_theta_cube(theta, theta_sq) * phi_hat * phi_hat;
 }
 
@@ -101,8 +102,8 @@ SE3 SE3::inverse(Jacobian* jacobian) const noexcept {
   return SE3(inverse_rotation, -(inverse_rotation * translation_));
 }
 
-SE3 SE3::compose(const SE3& other, Jacobian* jacobian_this, Jacobian* jacobian_other) const
-    noexcept {
+SE3 SE3::compose(const SE3& other, Jacobian* jacobian_this,
+                 Jacobian* jacobian_other) const noexcept {
   if (jacobian_this != nullptr) {
     *jacobian_this = other.inverse().adjoint();
   }
@@ -112,8 +113,8 @@ SE3 SE3::compose(const SE3& other, Jacobian* jacobian_this, Jacobian* jacobian_o
   return SE3(rotation_ * other.rotation_, translation_ + rotation_ * other.translation_);
 }
 
-SE3 SE3::between(const SE3& other, Jacobian* jacobian_this, Jacobian* jacobian_other) const
-    noexcept {
+SE3 SE3::between(const SE3& other, Jacobian* jacobian_this,
+                 Jacobian* jacobian_other) const noexcept {
   const Rotation inverse_rotation = rotation_.conjugate();
   const SE3 result(inverse_rotation * other.rotation_,
                    inverse_rotation * (other.translation_ - translation_));

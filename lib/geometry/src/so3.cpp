@@ -52,7 +52,8 @@ Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& phi) noexcept {
   const double theta = std::sqrt(theta_sq);
   const Eigen::Matrix3d phi_hat = skew(phi);
   // Jr = I - (1 - cos) / theta^2 [phi]x + (theta - sin) / theta^3 [phi]x^2  (Sola eq. 143).
-  return Eigen::Matrix3d::Identity() - detail::one_minus_cos_by_theta_sq(theta, theta_sq) * phi_hat +
+  return Eigen::Matrix3d::Identity() -
+         detail::one_minus_cos_by_theta_sq(theta, theta_sq) * phi_hat +
          detail::theta_minus_sin_by_theta_cube(theta, theta_sq) * phi_hat * phi_hat;
 }
 

@@ -1,7 +1,8 @@
 // SE2: rigid motion of the plane (x, y, yaw), over Eigen fixed-size types.
 //
 // Contract
-// - A value type of 24 bytes (translation and angle); allocates nothing; every operation is O(1).
+// - A value type of 32 bytes (translation and angle, 16-byte aligned); allocates nothing; every
+//   operation is O(1).
 // - The angle is kept normalised to [-pi, pi).
 // - Lie-group vocabulary as in Sophus/manif (STYLE item 8): DoF, Tangent, exp, log, inverse,
 //   compose, between, adjoint, plus/minus. Tangent = (rho_x, rho_y, theta): translation part first,
@@ -9,8 +10,8 @@
 // - Jacobians are optional fixed-size outputs (pass nullptr to skip them) and are *right*
 //   Jacobians with respect to the right perturbation X * Exp(tau), as in Sola, Deray, Atchuthan,
 //   "A micro Lie theory for state estimation in robotics" (arXiv:1812.01537), section VI and
-//   appendix A: exp -> Jr (eq. 163), log -> Jr^-1, inverse -> -Ad(X), compose(a, b) -> (Ad(b)^-1, I),
-//   between(a, b) = a^-1 b -> (-Ad(b^-1 a), I).
+//   appendix A: exp -> Jr (eq. 163), log -> Jr^-1, inverse -> -Ad(X), compose(a, b) -> (Ad(b)^-1,
+//   I), between(a, b) = a^-1 b -> (-Ad(b^-1 a), I).
 #pragma once
 
 #include <Eigen/Core>
@@ -27,10 +28,10 @@ class SE2 {
 
   /// The identity.
   SE2() noexcept = default;
-  SE2(double x, double y, double angle) noexcept
-      : translation_(x, y), angle_(normalize_angle(angle)) {}
-  SE2(const Translation& translation, double angle) noexcept
-      : translation_(translation), angle_(normalize_angle(angle)) {}
+  SE2(double x, double y, double angle)
+  noexcept : translation_(x, y), angle_(normalize_angle(angle)) {}
+  SE2(const Translation& translation, double angle)
+  noexcept : translation_(translation), angle_(normalize_angle(angle)) {}
 
   [[nodiscard]] static SE2 identity() noexcept { return SE2(); }
 
@@ -50,7 +51,9 @@ class SE2 {
   /// Right plus: this * Exp(tau).
   [[nodiscard]] SE2 plus(const Tangent& tau) const noexcept { return compose(exp(tau)); }
   /// Right minus: Log(other^-1 * this), so that other.plus(this.minus(other)) == this.
-  [[nodiscard]] Tangent minus(const SE2& other) const noexcept { return other.between(*this).log(); }
+  [[nodiscard]] Tangent minus(const SE2& other) const noexcept {
+    return other.between(*this).log();
+  }
 
   /// The adjoint matrix Ad(X) with Ad(X) tau = Log(X Exp(tau) X^-1).
   [[nodiscard]] Jacobian adjoint() const noexcept;

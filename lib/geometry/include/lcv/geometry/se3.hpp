@@ -2,7 +2,7 @@
 // types.
 //
 // Contract
-// - A value type of 56 bytes; allocates nothing; every operation is O(1).
+// - A value type of 64 bytes (16-byte aligned); allocates nothing; every operation is O(1).
 // - The quaternion is kept unit length (constructors normalise it).
 // - Lie-group vocabulary as in Sophus/manif (STYLE item 8): DoF, Tangent, exp, log, inverse,
 //   compose, between, adjoint, plus/minus. Tangent = (rho, phi): translation part first (the order
@@ -31,8 +31,8 @@ class SE3 {
   /// The identity.
   SE3() noexcept = default;
   /// Precondition: rotation is not zero (it is normalised here).
-  SE3(const Rotation& rotation, const Translation& translation) noexcept
-      : rotation_(rotation.normalized()), translation_(translation) {}
+  SE3(const Rotation& rotation, const Translation& translation)
+  noexcept : rotation_(rotation.normalized()), translation_(translation) {}
 
   [[nodiscard]] static SE3 identity() noexcept { return SE3(); }
 
@@ -52,7 +52,9 @@ class SE3 {
   /// Right plus: this * Exp(tau).
   [[nodiscard]] SE3 plus(const Tangent& tau) const noexcept { return compose(exp(tau)); }
   /// Right minus: Log(other^-1 * this).
-  [[nodiscard]] Tangent minus(const SE3& other) const noexcept { return other.between(*this).log(); }
+  [[nodiscard]] Tangent minus(const SE3& other) const noexcept {
+    return other.between(*this).log();
+  }
 
   /// The adjoint matrix Ad(X) = [R, [t]x R; 0, R] (tangent order rho, phi).
   [[nodiscard]] Jacobian adjoint() const noexcept;

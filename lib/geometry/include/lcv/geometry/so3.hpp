@@ -4,8 +4,9 @@
 // - Allocates nothing; every function is O(1) (a few dozen flops, one sqrt/sin/cos/atan2).
 // - Tangent vectors are rotation vectors phi (axis times angle, radians). Exp and Log are the
 //   exponential and logarithm maps of SO(3) (Rodrigues' formula); Jacobians are *right* Jacobians,
-//   following the conventions of Sola, Deray, Atchuthan, "A micro Lie theory for state estimation in
-//   robotics" (arXiv:1812.01537), eq. (143)-(146): Jr(phi) = d Log(Exp(phi)^-1 Exp(phi + d)) / d d.
+//   following the conventions of Sola, Deray, Atchuthan, "A micro Lie theory for state estimation
+//   in robotics" (arXiv:1812.01537), eq. (143)-(146): Jr(phi) = d Log(Exp(phi)^-1 Exp(phi + d)) / d
+//   d.
 // - Near phi = 0 the closed forms are replaced by their Taylor series (kSmallAngle) so that no
 //   division by a tiny angle happens and no precision is lost to cancellation.
 #pragma once
