@@ -156,7 +156,7 @@ void GuidedSampler::verify(ConstraintId id, DrawRule rule, std::uint32_t hypothe
     times_sampled_.increment(hypothesis);
   }
   if (matched) {
-    matched_log_.push(id);
+    matched_log_.push(MatchedPair{constraint->query, constraint->match});
     ++statistics_.matched;
   }
   ++statistics_.verifications;
@@ -312,9 +312,8 @@ void GuidedSampler::update_weights() noexcept {
         hypothesis.matched_cursor = log_begin;
       }
       while (hypothesis.matched_cursor < log_end && budget > 0) {
-        const Constraint* constraint = store_.find(matched_log_.at(hypothesis.matched_cursor));
-        if (constraint != nullptr &&
-            pool_.consistent(slot, constraint->query, constraint->match, trajectory_,
+        const MatchedPair& pair = matched_log_.at(hypothesis.matched_cursor);
+        if (pool_.consistent(slot, pair.query, pair.match, trajectory_,
                              options_.consistency_threshold_m)) {
           weights_.increment(slot);
         }

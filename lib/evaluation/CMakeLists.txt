@@ -1,0 +1,14 @@
+# lcv::evaluation — offline evaluation of the guided sampler: ground-truth routes (KITTI pose files,
+# the built-in campus route), the constraint-level simulator with its verification oracle, the
+# paper's precision-recall metrics, and SVG plots. Allocates freely: it is not on the per-frame path
+# of the robot.
+lcv_add_module(evaluation
+  SOURCES
+    src/constraint_simulator.cpp
+    src/metrics.cpp
+    src/route.cpp
+    src/svg_plot.cpp
+  PUBLIC_DEPENDS
+    lcv::guided_sampling
+    lcv::geometry
+    lcv::core)

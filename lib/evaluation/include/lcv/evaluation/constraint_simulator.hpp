@@ -1,0 +1,131 @@
+// ConstraintSimulator: a constraint-level model of the robot, its retrieval and its verifier, for
+// evaluating the guided sampler at scale (tens of thousands of frames) with known ground truth.
+//
+// The model (every number is an option; docs/guided_sampling.md explains the defaults):
+// - Odometry: the true relative motion of each frame with a systematic scale error, per-frame
+//   translation noise and a heading random walk with a bias, so that the dead-reckoned trajectory
+//   drifts by a few % of the distance travelled — the regime of the paper's Fig. 1.
+// - Retrieval (N_t candidates per frame, the stand-in for FAB-MAP / bag of words): every earlier
+//   pass within loop_distance_m (with at least minimum_travel_m of travel in between) is detected
+//   with revisit_detection_probability and then proposes revisit_frames frames around its closest
+//   frame, offset by rank noise; look-alike places (a fraction of the world's cells have a twin
+//   cell elsewhere, e.g. repeated facades) propose frames of the twin; the rest are distractors
+//   drawn uniformly from all eligible earlier frames. Scores: true > look-alike > distractor on
+//   average, with overlapping normal distributions; candidates come sorted by score.
+// - Verification oracle (a Verifier): deterministic per pair (a hash of the seed and the pair
+//   seeds its draws). True pairs give about true_inliers x exp(-distance / true_inliers_decay_m)
+//   inliers (127 at zero distance: the EuRoC loop pair of ../shared/data/images measured with
+//   OpenCV) and fail (few inliers) with true_failure_probability; different places give an
+//   exponential count of mean false_inliers_mean (the EuRoC different-place pairs kept 13 inliers,
+//   so a threshold of 8 passes some); look-alike places give normal counts around
+//   lookalike_inliers_mean, high enough to pass TH = 8.
+// The simulator knows the ground truth; nothing of it leaks to the sampler except through these
+// three channels. init() precomputes (allocates); per-frame calls do not allocate except
+// candidates(), which fills a caller-owned vector (reserve N_t to keep it allocation-free).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "lcv/core/random.hpp"
+#include "lcv/core/status.hpp"
+#include "lcv/core/verifier.hpp"
+#include "lcv/evaluation/route.hpp"
+#include "lcv/geometry/se2.hpp"
+#include "lcv/guided_sampling/guided_sampler.hpp"
+
+namespace lcv {
+
+struct SimulatorOptions {
+  double loop_distance_m = 10.0;          ///< ground truth: same place when closer (MISSION.md)
+  double minimum_travel_m = 100.0;        ///< pairs with less travel between them are trivial
+  std::size_t candidates_per_frame = 50;  ///< N_t
+  // Odometry drift.
+  double odometry_scale_bias = 0.01;                ///< systematic scale error (fraction)
+  double odometry_translation_sigma = 0.02;         ///< per-frame translation noise (fraction)
+  double odometry_heading_bias_per_metre = 0.0008;  ///< yaw bias (rad per metre)
+  double odometry_heading_sigma_per_metre = 0.002;  ///< yaw random walk (rad per sqrt(metre))
+  // Retrieval.
+  double revisit_detection_probability = 0.6;
+  std::size_t revisit_frames = 3;
+  double rank_noise_frames = 3.0;
+  double true_score_mean = 0.55;
+  double true_score_sigma = 0.15;
+  double lookalike_cell_m = 25.0;
+  double lookalike_fraction = 0.15;
+  double lookalike_proposal_probability = 0.5;
+  double lookalike_score_mean = 0.5;
+  double distractor_score_mean = 0.3;
+  double distractor_score_sigma = 0.12;
+  // Verification oracle.
+  double true_inliers = 127.0;
+  double true_inliers_decay_m = 6.0;
+  double true_failure_probability = 0.2;
+  double false_inliers_mean = 3.0;
+  double lookalike_inliers_mean = 22.0;
+  double lookalike_inliers_sigma = 8.0;
+  std::uint64_t seed = 1;
+};
+
+class ConstraintSimulator final : public Verifier {
+ public:
+  /// Precomputes the model for `route` (kept by reference: it must outlive the simulator).
+  Status init(const Route& route, const SimulatorOptions& options);
+
+  [[nodiscard]] std::size_t frame_count() const noexcept { return route_->poses.size(); }
+  /// Noisy odometry motion u_t from frame t-1 to t (identity for t = 0). Call in frame order.
+  [[nodiscard]] SE2 odometry(std::uint32_t frame) noexcept;
+  /// The N_t retrieval candidates of `frame`, best score first. Call in frame order.
+  void candidates(std::uint32_t frame, std::vector<RetrievalCandidate>* out);
+
+  /// The oracle. available is false for frames outside the route.
+  VerificationResult verify(FrameIndex query, FrameIndex match) noexcept override;
+
+  // Ground truth, for evaluation.
+  [[nodiscard]] bool is_loop(std::uint32_t a, std::uint32_t b) const noexcept;
+  [[nodiscard]] bool is_lookalike(std::uint32_t a, std::uint32_t b) const noexcept;
+  /// Frame has an earlier ground-truth loop partner at least minimum_travel_m of travel back.
+  [[nodiscard]] bool has_loop_partner(std::uint32_t frame) const noexcept {
+    return has_partner_[frame];
+  }
+  [[nodiscard]] double true_distance(std::uint32_t a, std::uint32_t b) const noexcept;
+  [[nodiscard]] const Route& route() const noexcept { return *route_; }
+  [[nodiscard]] double travelled(std::uint32_t frame) const noexcept { return distance_[frame]; }
+  [[nodiscard]] const SimulatorOptions& options() const noexcept { return options_; }
+
+ private:
+  [[nodiscard]] std::int64_t cell_key(double x, double y, double size) const noexcept;
+  [[nodiscard]] std::int64_t twin_of(std::int64_t lookalike_cell) const noexcept;
+  void revisit_frames(std::uint32_t frame, std::vector<std::uint32_t>* out) const;
+
+  const Route* route_ = nullptr;
+  SimulatorOptions options_;
+  std::vector<double> distance_;
+  std::vector<bool> has_partner_;
+  std::vector<std::int64_t> lookalike_cell_;  // per frame: its look-alike cell, or -1
+  // Frames by 10 m cell: cell_start_ / cell_frames_ (a compressed index).
+  std::vector<std::int64_t> cell_keys_;                       // sorted distinct cells
+  std::vector<std::size_t> cell_start_;                       // cell_keys_.size() + 1 offsets
+  std::vector<std::uint32_t> cell_frames_;                    // frames grouped by cell, ascending
+  std::vector<std::pair<std::int64_t, std::int64_t>> twins_;  // (cell, twin), sorted
+  std::vector<std::int64_t> lookalike_keys_;                  // sorted distinct look-alike cells
+  std::vector<std::size_t> lookalike_start_;
+  std::vector<std::uint32_t> lookalike_frames_;
+  Pcg32 odometry_random_;
+  Pcg32 retrieval_random_;
+  std::uint32_t first_eligible_frame_ = 0;  // first frame with minimum_travel_m behind it
+  std::vector<std::uint32_t> scratch_frames_;
+};
+
+}  // namespace lcv
+
+#include "lcv/core/config.hpp"
+
+namespace lcv {
+
+/// Declares every SimulatorOptions field under the key `simulator.`.
+void declare_simulator_config(ConfigSchema* schema, SimulatorOptions* options);
+
+}  // namespace lcv

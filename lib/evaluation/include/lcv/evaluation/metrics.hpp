@@ -1,0 +1,55 @@
+// Evaluation of loop-closure verification against ground truth, as the paper's section IV and
+// MISSION.md ("Evaluation protocol") define it.
+//
+// - A verified pair (i, j) is matched at threshold TH iff inliers >= TH; it is correct iff i and j
+//   are a ground-truth loop (true positions closer than 10 m).
+// - Precision(TH) = correct matched / matched (1 when nothing is matched).
+// - Recall(TH) is per query frame: frames i that have a ground-truth loop partner and at least one
+//   correct matched pair (i, j), over the frames that have a partner.
+// - The curve sweeps TH over every threshold from the minimum (8, the paper's) up to one above the
+//   largest inlier count verified; the table of the paper's range is TH = 8..16.
+//   recall_at_precision(p) = the largest recall among thresholds whose precision >= p (0 if none);
+//   AUC = area under precision(recall) by trapezoids over the sweep, from recall 0.
+// This is an offline tool: it allocates.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace lcv {
+
+struct VerifiedPair {
+  std::uint32_t query = 0;
+  std::uint32_t match = 0;
+  std::uint32_t inliers = 0;
+  bool correct = false;  ///< ground-truth loop
+};
+
+struct PrecisionRecallPoint {
+  std::uint32_t threshold = 0;
+  double precision = 1.0;
+  double recall = 0.0;
+  std::uint64_t matched = 0;
+  std::uint64_t correct = 0;
+};
+
+struct PrecisionRecallSummary {
+  std::vector<PrecisionRecallPoint> curve;  ///< thresholds ascending from the minimum
+  double recall_at_precision_1 = 0.0;
+  double recall_at_precision_095 = 0.0;
+  double auc = 0.0;
+  std::uint64_t frames_with_partner = 0;
+  [[nodiscard]] const PrecisionRecallPoint* at(std::uint32_t threshold) const;
+};
+
+/// `frames_with_partner`: the number of query frames (of the run) that have a ground-truth
+/// partner. `minimum_threshold`: 8 in the paper.
+[[nodiscard]] PrecisionRecallSummary precision_recall(const std::vector<VerifiedPair>& verified,
+                                                      std::uint64_t frames_with_partner,
+                                                      std::uint32_t minimum_threshold = 8);
+
+/// The largest recall among points with matched > 0 and precision >= p; 0 when there is none.
+[[nodiscard]] double recall_at_precision(const std::vector<PrecisionRecallPoint>& curve, double p);
+
+}  // namespace lcv

@@ -1,0 +1,91 @@
+#include "lcv/evaluation/metrics.hpp"
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace lcv {
+
+const PrecisionRecallPoint* PrecisionRecallSummary::at(std::uint32_t threshold) const {
+  for (const PrecisionRecallPoint& point : curve) {
+    if (point.threshold == threshold) {
+      return &point;
+    }
+  }
+  return nullptr;
+}
+
+double recall_at_precision(const std::vector<PrecisionRecallPoint>& curve, double p) {
+  double best = 0.0;
+  for (const PrecisionRecallPoint& point : curve) {
+    if (point.matched > 0 && point.precision >= p) {
+      best = std::max(best, point.recall);
+    }
+  }
+  return best;
+}
+
+PrecisionRecallSummary precision_recall(const std::vector<VerifiedPair>& verified,
+                                        std::uint64_t frames_with_partner,
+                                        std::uint32_t minimum_threshold) {
+  PrecisionRecallSummary summary;
+  summary.frames_with_partner = frames_with_partner;
+  std::uint32_t largest = minimum_threshold;
+  for (const VerifiedPair& pair : verified) {
+    largest = std::max(largest, pair.inliers);
+  }
+  // Histograms by inlier count, and per query frame the best inlier count of a correct pair.
+  const std::size_t bins = static_cast<std::size_t>(largest) + 2;
+  std::vector<std::uint64_t> all(bins, 0);
+  std::vector<std::uint64_t> correct(bins, 0);
+  std::unordered_map<std::uint32_t, std::uint32_t> best_correct;
+  for (const VerifiedPair& pair : verified) {
+    ++all[pair.inliers];
+    if (pair.correct) {
+      ++correct[pair.inliers];
+      std::uint32_t& best = best_correct[pair.query];
+      best = std::max(best, pair.inliers);
+    }
+  }
+  std::vector<std::uint64_t> recalled(bins, 0);  // frames whose best correct pair has k inliers
+  for (const auto& entry : best_correct) {
+    ++recalled[entry.second];
+  }
+  // Suffix sums give counts at >= threshold.
+  std::uint64_t matched_at_or_above = 0;
+  std::uint64_t correct_at_or_above = 0;
+  std::uint64_t frames_at_or_above = 0;
+  std::vector<PrecisionRecallPoint> descending;
+  for (std::size_t threshold = bins - 1; threshold + 1 > minimum_threshold; --threshold) {
+    matched_at_or_above += all[threshold];
+    correct_at_or_above += correct[threshold];
+    frames_at_or_above += recalled[threshold];
+    PrecisionRecallPoint point;
+    point.threshold = static_cast<std::uint32_t>(threshold);
+    point.matched = matched_at_or_above;
+    point.correct = correct_at_or_above;
+    point.precision = matched_at_or_above == 0 ? 1.0
+                                               : static_cast<double>(correct_at_or_above) /
+                                                     static_cast<double>(matched_at_or_above);
+    point.recall = frames_with_partner == 0 ? 0.0
+                                            : static_cast<double>(frames_at_or_above) /
+                                                  static_cast<double>(frames_with_partner);
+    descending.push_back(point);
+    if (threshold == 0) {
+      break;
+    }
+  }
+  // AUC: trapezoids over recall, from recall 0 at the precision of the strictest threshold.
+  double previous_recall = 0.0;
+  double previous_precision = descending.empty() ? 1.0 : descending.front().precision;
+  for (const PrecisionRecallPoint& point : descending) {
+    summary.auc += (point.recall - previous_recall) * 0.5 * (point.precision + previous_precision);
+    previous_recall = point.recall;
+    previous_precision = point.precision;
+  }
+  summary.curve.assign(descending.rbegin(), descending.rend());
+  summary.recall_at_precision_1 = recall_at_precision(summary.curve, 1.0);
+  summary.recall_at_precision_095 = recall_at_precision(summary.curve, 0.95);
+  return summary;
+}
+
+}  // namespace lcv

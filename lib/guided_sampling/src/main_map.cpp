@@ -1,0 +1,155 @@
+#include "lcv/guided_sampling/main_map.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <new>
+
+#include "lcv/pose_graph/residual.hpp"
+#include "lcv/pose_graph/robust_kernel.hpp"
+#include "lcv/pose_graph/suitesparse_allocator.hpp"
+
+namespace lcv {
+
+Status MainMap::init(const MainMapOptions& options) {
+  if (options.window == 0 || options.max_windows < 2 || options.max_loops == 0) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "main map: window >= 1, max_windows >= 2 and max_loops >= 1 needed");
+  }
+  options_ = options;
+  pose_graph::use_single_threaded_cholmod();  // one thread, deterministic (MISSION.md)
+  frame_capacity_ = options.window * options.max_windows;
+  LCV_RETURN_IF_ERROR(
+      graph_.init(options.max_windows, options.max_windows - 1 + options.max_loops));
+  node_odometry_.reset(new (std::nothrow) SE2[options.max_windows]);
+  node_travelled_.reset(new (std::nothrow) double[options.max_windows]());
+  loop_edges_.reset(new (std::nothrow) std::size_t[options.max_loops]());
+  loop_kept_.reset(new (std::nothrow) bool[options.max_loops]());
+  frame_travelled_.reset(new (std::nothrow) double[frame_capacity_]());
+  frame_odometry_.reset(new (std::nothrow) SE2[frame_capacity_]);
+  if (!node_odometry_ || !node_travelled_ || !loop_edges_ || !loop_kept_ || !frame_travelled_ ||
+      !frame_odometry_) {
+    return Status::error(StatusCode::kCapacityExceeded, "main map: out of memory");
+  }
+  frames_ = 0;
+  windows_ = 0;
+  loops_ = 0;
+  kept_loops_ = 0;
+  dropped_loops_ = 0;
+  return Status();
+}
+
+void MainMap::add_frame(const SE2& odometry_pose, double travelled_m) noexcept {
+  if (frames_ >= frame_capacity_) {
+    return;  // beyond capacity: frames are not represented (corrected_pose falls back)
+  }
+  frame_travelled_[frames_] = travelled_m;
+  frame_odometry_[frames_] = odometry_pose;
+  if (frames_ % options_.window == 0) {
+    const std::size_t node = windows_;
+    const Result<pose_graph::NodeIndex> added = graph_.add_node(odometry_pose, frames_);
+    if (added.ok()) {
+      node_odometry_[node] = odometry_pose;
+      node_travelled_[node] = travelled_m;
+      if (node == 0) {
+        graph_.set_fixed(0, true).ignore();  // the gauge: the first node stays
+      } else {
+        const double metres = travelled_m - node_travelled_[node - 1];
+        const HypothesisOptions& n = options_.noise;
+        const double sigma_xy =
+            std::max(n.minimum_translation_sigma, n.translation_sigma_per_metre * metres);
+        const double sigma_angle =
+            std::max(n.minimum_rotation_sigma, n.rotation_sigma_per_metre * metres);
+        Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+        information(0, 0) = information(1, 1) = 1.0 / (sigma_xy * sigma_xy);
+        information(2, 2) = 1.0 / (sigma_angle * sigma_angle);
+        graph_
+            .add_edge(static_cast<pose_graph::NodeIndex>(node - 1),
+                      static_cast<pose_graph::NodeIndex>(node),
+                      node_odometry_[node - 1].between(odometry_pose), information,
+                      pose_graph::EdgeKind::kOdometry)
+            .ignore();  // capacity was sized for every node's odometry edge
+      }
+      ++windows_;
+    }
+  }
+  ++frames_;
+}
+
+bool MainMap::add_loop(std::uint32_t query, std::uint32_t match) noexcept {
+  if (query >= frames_ || match >= frames_ || loops_ >= options_.max_loops) {
+    ++dropped_loops_;
+    return false;
+  }
+  const std::size_t query_node = query / options_.window;
+  const std::size_t match_node = match / options_.window;
+  if (query_node == match_node) {
+    ++dropped_loops_;
+    return false;
+  }
+  const SE2 offset_query = node_odometry_[query_node].between(frame_odometry_[query]);
+  const SE2 offset_match = node_odometry_[match_node].between(frame_odometry_[match]);
+  const auto a = static_cast<pose_graph::NodeIndex>(query_node);
+  const auto b = static_cast<pose_graph::NodeIndex>(match_node);
+  const double relative_angle = graph_.estimate(b).angle() - graph_.estimate(a).angle();
+  const Eigen::Vector2d position =
+      offset_query.translation() -
+      Eigen::Rotation2Dd(relative_angle).toRotationMatrix() * offset_match.translation();
+  const double sigma =
+      options_.loop_sigma_m + options_.loop_heading_sigma * offset_match.translation().norm();
+  const Eigen::Matrix2d information = Eigen::Matrix2d::Identity() / (sigma * sigma);
+  const std::size_t edge = graph_.edge_count();
+  const Status added =
+      graph_.add_position_edge(a, b, position, information, pose_graph::EdgeKind::kLoop);
+  if (!added.ok()) {
+    ++dropped_loops_;
+    return false;
+  }
+  loop_edges_[loops_] = edge;
+  loop_kept_[loops_] = true;
+  ++loops_;
+  return true;
+}
+
+Status MainMap::solve(pose_graph::Summary* summary) {
+  if (windows_ < 2) {
+    return Status();
+  }
+  pose_graph::Options options;
+  options.method = pose_graph::Method::kGaussNewton;
+  options.max_iterations = options_.max_iterations;
+  options.kernel = options_.kernel;
+  options.kernel_width = options_.kernel_width;
+  pose_graph::Solver<SE2> solver;
+  LCV_RETURN_IF_ERROR(solver.init(graph_, options));
+  pose_graph::Summary local;
+  LCV_RETURN_IF_ERROR(solver.solve(graph_, summary != nullptr ? summary : &local));
+  // Which loops does the robust kernel keep (weight >= 0.5)?
+  kept_loops_ = 0;
+  for (std::size_t loop = 0; loop < loops_; ++loop) {
+    const pose_graph::Edge<SE2>& edge = graph_.edge(loop_edges_[loop]);
+    Eigen::Vector2d error;
+    pose_graph::position_error(graph_.estimate(edge.from), graph_.estimate(edge.to), edge.position,
+                               &error, nullptr, nullptr);
+    const double chi2 = error.dot(edge.information.topLeftCorner<2, 2>() * error);
+    const double weight =
+        pose_graph::evaluate_kernel(options_.kernel, options_.kernel_width, chi2).weight;
+    loop_kept_[loop] = weight >= 0.5;
+    kept_loops_ += loop_kept_[loop] ? 1U : 0U;
+  }
+  return Status();
+}
+
+SE2 MainMap::corrected_pose(std::uint32_t frame, const SE2& odometry_pose) const noexcept {
+  if (frame >= frames_ || frame >= frame_capacity_) {
+    return odometry_pose;
+  }
+  const std::size_t node = std::min<std::size_t>(frame / options_.window, windows_ - 1);
+  const auto index = static_cast<pose_graph::NodeIndex>(node);
+  return graph_.estimate(index).compose(node_odometry_[node].between(odometry_pose));
+}
+
+bool MainMap::loop_kept(std::size_t loop_index) const noexcept {
+  return loop_index < loops_ && loop_kept_[loop_index];
+}
+
+}  // namespace lcv

@@ -1,0 +1,79 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "allocation_guard.hpp"
+#include "lcv/guided_sampling/main_map.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using lcv::test::SquareWorld;
+
+// Dead-reckoned poses of the square world (heading drift 0.002 rad per frame).
+std::vector<lcv::SE2> odometry_poses(std::uint32_t frames) {
+  std::vector<lcv::SE2> poses(frames);
+  for (std::uint32_t f = 1; f < frames; ++f) {
+    poses[f] = poses[f - 1].compose(SquareWorld::motion(f));
+  }
+  return poses;
+}
+
+double rms_error(const lcv::MainMap& map, const std::vector<lcv::SE2>& poses) {
+  double sum = 0.0;
+  for (std::uint32_t f = 0; f < poses.size(); ++f) {
+    sum += (map.corrected_pose(f, poses[f]).translation() - SquareWorld::truth(f)).squaredNorm();
+  }
+  return std::sqrt(sum / static_cast<double>(poses.size()));
+}
+
+}  // namespace
+
+TEST(MainMap, VerifiedLoopsCorrectTheDriftAndFalseLoopsAreDownWeighted) {
+  constexpr std::uint32_t kFrames = 800;  // four laps
+  const std::vector<lcv::SE2> poses = odometry_poses(kFrames);
+  lcv::MainMapOptions options;
+  options.max_windows = kFrames / 10 + 1;
+  options.max_loops = 200;
+  lcv::MainMap map;
+  ASSERT_TRUE(map.init(options).ok());
+  lcv::test::AllocationGuard guard;
+  for (std::uint32_t f = 0; f < kFrames; ++f) {
+    map.add_frame(poses[f], f * 1.0);
+    // True loops: the same point of the square one lap back, every 20 frames after the first lap.
+    if (f >= 200 && f % 20 == 5) {
+      EXPECT_TRUE(map.add_loop(f, f - 200));
+    }
+  }
+  // Two false loops between far-apart places (opposite corners).
+  EXPECT_TRUE(map.add_loop(700, 125));
+  EXPECT_TRUE(map.add_loop(650, 475));
+  EXPECT_EQ(guard.allocations(), 0U);  // adding frames and loops allocates nothing
+  const double before = rms_error(map, poses);
+  lcv::pose_graph::Summary summary;
+  ASSERT_TRUE(map.solve(&summary).ok());
+  const double after = rms_error(map, poses);
+  EXPECT_GT(before, 10.0);  // the drift is real
+  EXPECT_LT(after, 0.3 * before) << "before " << before << " after " << after;
+  EXPECT_EQ(map.loop_count(), 32U);
+  EXPECT_FALSE(map.loop_kept(30));  // the false loops lose their weight
+  EXPECT_FALSE(map.loop_kept(31));
+  EXPECT_GE(map.kept_loops(), 28U);
+}
+
+TEST(MainMap, RefusesLoopsBeyondCapacityAndUnknownFrames) {
+  lcv::MainMapOptions options;
+  options.max_windows = 10;
+  options.max_loops = 1;
+  lcv::MainMap map;
+  ASSERT_TRUE(map.init(options).ok());
+  for (std::uint32_t f = 0; f < 50; ++f) {
+    map.add_frame(lcv::SE2(f * 1.0, 0.0, 0.0), f * 1.0);
+  }
+  EXPECT_FALSE(map.add_loop(60, 1));  // frame 60 not added yet
+  EXPECT_FALSE(map.add_loop(5, 3));   // same window
+  EXPECT_TRUE(map.add_loop(45, 2));
+  EXPECT_FALSE(map.add_loop(46, 3));  // capacity
+  EXPECT_EQ(map.dropped_loops(), 3U);
+}
