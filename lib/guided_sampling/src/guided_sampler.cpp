@@ -209,17 +209,42 @@ ConstraintId GuidedSampler::draw_uniform() noexcept {
 }
 
 ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
-  // Rejection sampling: a uniformly drawn unverified constraint, kept when consistent with the
-  // hypothesis. Conditioned on success this is uniform over the consistent unverified constraints.
+  // Rejection sampling by blocks: a uniformly drawn unverified constraint, then every unverified
+  // constraint of the same query frame around it in the ring (the N_t constraints of a frame are
+  // stored together, so a block costs about one cache miss); one of the block's constraints
+  // consistent with the hypothesis is taken uniformly (reservoir of one). Up to probe_limit blocks.
+  const ConstraintId oldest = store_.oldest_id();
+  const ConstraintId next = store_.next_id();
+  const auto reach = static_cast<ConstraintId>(options_.candidates_per_frame);
   for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
-    const ConstraintId id = draw_uniform();
-    if (id == ConstraintStore::kNone) {
-      return id;
+    const ConstraintId seed_id = draw_uniform();
+    if (seed_id == ConstraintStore::kNone) {
+      return seed_id;
     }
-    const Constraint* constraint = store_.find(id);
-    if (pool_.consistent(hypothesis, constraint->query, constraint->match, trajectory_,
-                         options_.consistency_threshold_m)) {
-      return id;
+    const std::uint32_t query = store_.find(seed_id)->query;
+    const ConstraintId begin = seed_id - std::min(seed_id - oldest, reach);
+    const ConstraintId end = std::min(next, seed_id + reach + 1);
+    ConstraintId chosen = ConstraintStore::kNone;
+    std::uint32_t consistent = 0;
+    for (ConstraintId id = begin; id < end; ++id) {
+      const Constraint* constraint = store_.find(id);
+      if (constraint->query != query || constraint->state != ConstraintState::kUnverified) {
+        continue;
+      }
+      if (id != seed_id) {
+        store_.count_consideration(id);
+      }
+      if (!pool_.consistent(hypothesis, constraint->query, constraint->match, trajectory_,
+                            options_.consistency_threshold_m)) {
+        continue;
+      }
+      ++consistent;
+      if (random_.uniform_below(consistent) == 0) {
+        chosen = id;
+      }
+    }
+    if (chosen != ConstraintStore::kNone) {
+      return chosen;
     }
   }
   return ConstraintStore::kNone;

@@ -50,18 +50,18 @@ struct MicrosecondClock {
 };
 
 struct GuidedSamplerOptions {
-  SamplingSetting setting;                     ///< strategy mix or baseline
-  std::size_t pairs_per_frame = 5;             ///< K
-  std::size_t candidates_per_frame = 50;       ///< N_t: most candidates accepted per frame
-  std::size_t window = 10;                     ///< W: frames per hypothesis
-  std::uint32_t inlier_threshold = 8;          ///< TH: matched iff inliers >= TH
-  double consistency_threshold_m = 10.0;       ///< T_p
-  double minimum_travel_m = 100.0;             ///< pairs with less travel between them are trivial
-  std::size_t constraint_capacity = 2500000;   ///< constraints held (50,000 frames x N_t = 50)
-  std::size_t verified_history = 500000;       ///< verified pairs remembered
-  std::size_t frame_capacity = 60000;          ///< odometry frames held
-  HypothesisOptions hypotheses;                ///< M, cycle nodes, odometry noise model
-  std::size_t probe_limit = 64;                ///< TS / NS: rejection-sampling probes per draw
+  SamplingSetting setting;                    ///< strategy mix or baseline
+  std::size_t pairs_per_frame = 5;            ///< K
+  std::size_t candidates_per_frame = 50;      ///< N_t: most candidates accepted per frame
+  std::size_t window = 10;                    ///< W: frames per hypothesis
+  std::uint32_t inlier_threshold = 8;         ///< TH: matched iff inliers >= TH
+  double consistency_threshold_m = 10.0;      ///< T_p
+  double minimum_travel_m = 100.0;            ///< pairs with less travel between them are trivial
+  std::size_t constraint_capacity = 2500000;  ///< constraints held (50,000 frames x N_t = 50)
+  std::size_t verified_history = 500000;      ///< verified pairs remembered
+  std::size_t frame_capacity = 60000;         ///< odometry frames held
+  HypothesisOptions hypotheses;               ///< M, cycle nodes, odometry noise model
+  std::size_t probe_limit = 64;  ///< TS / NS: rejection-sampling probes (blocks) per draw
   std::size_t weight_checks_per_frame = 4096;  ///< importance-weight consistency checks per frame
   std::size_t matched_log_capacity = 16384;    ///< latest matched pairs the weights count
   std::uint64_t seed = 1;
