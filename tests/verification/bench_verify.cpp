@@ -1,13 +1,16 @@
 // lcv_bench_verify: lcv's pair verifier against OpenCV's path on the same ORB features of the real
 // image pairs (euroc_loop_pairs: 2 loop + 4 different-place pairs; rtabmap_samples: the 228
 // ground-truth loops + 228 drawn non-loop pairs), in the same run:
-//   ours          HammingMatcher (ratio + mutual) + FundamentalRansac (fixed iterations)
+//   ours          HammingMatcher (mutual check) + FundamentalRansac (fixed iterations), the
+//                 defaults; also the precision-oriented preset (ratio test 0.8) for comparison
 //   opencv_ransac BFMatcher(NORM_HAMMING, crossCheck) + findFundamentalMat(FM_RANSAC, 2 px, 0.99)
 //   opencv_magsac same matches + findFundamentalMat(USAC_MAGSAC, 2 px, 0.99)
 // Per pair each path runs kRepetitions times and its time is the fastest run (the content-dependent
 // cost, without preemption by other processes on this shared machine); the slowest single run of
 // all is printed too. Decisions: matched iff inliers >= TH = 8. Also: ORB extraction time per
 // frame and stereo VO time per frame on euroc_micro. Last line: one JSON object.
+// `lcv_bench_verify --sweep` prints precision and recall at TH = 8 over a grid of verifier options
+// instead (the search behind the defaults, docs/vision.md).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -153,8 +156,9 @@ void lcv_bench_vo(double* vo_ms_median, double* vo_ms_max, double* rectify_ms_me
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   lcv::use_single_threaded_opencv();
+  const bool sweep = argc > 1 && std::strcmp(argv[1], "--sweep") == 0;
   const std::string euroc = lcv::test::data_path("images/euroc_loop_pairs/");
   const std::string rtabmap = lcv::test::data_path("images/rtabmap_samples/");
   if (!lcv::test::file_exists(euroc + "left_img_0.pgm") ||
@@ -213,21 +217,58 @@ int main() {
                      static_cast<lcv::FrameIndex>(100 + match), false, "rtabmap"});
   }
 
+  if (sweep) {
+    // --sweep: precision and recall at TH = 8 of our verifier over a grid of its options (the
+    // search behind the default, docs/vision.md); no timing, no OpenCV.
+    std::printf("%6s %6s %8s %6s %5s | %9s %6s | %4s %4s\n", "ratio", "maxd", "sampson", "iters",
+                "cap", "precision", "recall", "TP", "FP");
+    for (const float ratio : {0.8F, 0.9F, 0.95F, 1.0F}) {
+      for (const std::uint32_t max_distance : {64U, 80U, 128U, 256U}) {
+        for (const float sampson : {1.0F, 1.4F, 2.0F, 2.5F, 3.0F, 4.0F}) {
+          for (const std::uint32_t iterations : {128U, 256U, 512U}) {
+            lcv::PairVerifierOptions options;
+            options.matching.ratio = ratio;
+            options.matching.max_distance = max_distance;
+            options.ransac.sampson_threshold = sampson;
+            options.ransac.iterations = iterations;
+            lcv::PairVerifier candidate;
+            if (!candidate.init(&store, options).ok()) {
+              return 1;
+            }
+            PathStats stats;
+            for (const BenchPair& pair : pairs) {
+              stats.decide(static_cast<int>(candidate.verify(pair.query, pair.match).inliers),
+                           pair.loop);
+            }
+            std::printf("%6.2f %6u %8.1f %6u %5u | %9.4f %6.4f | %4zu %4zu\n",
+                        static_cast<double>(ratio), max_distance, static_cast<double>(sampson),
+                        iterations, options.max_ransac_points, stats.precision(), stats.recall(),
+                        stats.true_positives, stats.false_positives);
+            std::fflush(stdout);
+          }
+        }
+      }
+    }
+    return 0;
+  }
+
   lcv::PairVerifier verifier;
   if (!verifier.init(&store, lcv::PairVerifierOptions{}).ok()) {
     return 1;
   }
-  // A second configuration of ours without the ratio test (cross-check only, as OpenCV's path,
-  // Sampson 2 px): the recall-oriented end of the trade-off, for comparison.
-  lcv::PairVerifierOptions crosscheck_options;
-  crosscheck_options.matching.ratio = 1.0F;
-  crosscheck_options.matching.max_distance = 256;
-  crosscheck_options.ransac.sampson_threshold = 2.0F;
-  lcv::PairVerifier crosscheck_verifier;
-  if (!crosscheck_verifier.init(&store, crosscheck_options).ok()) {
+  // A second configuration of ours, the precision-oriented one (ratio test 0.8, Sampson 1.4 px):
+  // the other end of the trade-off, for comparison.
+  const lcv::PairVerifierOptions precision_options = lcv::PairVerifierOptions::precision_oriented();
+  lcv::PairVerifier precision_verifier;
+  if (!precision_verifier.init(&store, precision_options).ok()) {
     return 1;
   }
-  PathStats crosscheck;
+  PathStats precision_oriented;
+  struct Timed {
+    double ms;
+    int matches, query_features, match_features;
+  };
+  std::vector<Timed> ours_slowest;
   PathStats ours;
   PathStats ransac;
   PathStats magsac;
@@ -256,11 +297,14 @@ int main() {
       ours.slowest_single_ms = std::max(ours.slowest_single_ms, ms);
     }
     ours.ms.push_back(best_ms);
+    ours_slowest.push_back({best_ms, static_cast<int>(result.matches),
+                            static_cast<int>(store.find(pair.query).count),
+                            static_cast<int>(store.find(pair.match).count)});
     {
       const auto start = Clock::now();
-      const lcv::VerificationResult other = crosscheck_verifier.verify(pair.query, pair.match);
-      crosscheck.ms.push_back(elapsed_ms(start));
-      crosscheck.decide(static_cast<int>(other.inliers), pair.loop);
+      const lcv::VerificationResult other = precision_verifier.verify(pair.query, pair.match);
+      precision_oriented.ms.push_back(elapsed_ms(start));
+      precision_oriented.decide(static_cast<int>(other.inliers), pair.loop);
     }
     ours.decide(static_cast<int>(result.inliers), pair.loop);
 
@@ -349,6 +393,15 @@ int main() {
   std::printf(
       "ours          median %.3f ms  max %.3f ms  max/median %.2f  slowest single run %.3f ms\n",
       ours_median, ours_max, ours_max / ours_median, ours.slowest_single_ms);
+  std::sort(ours_slowest.begin(), ours_slowest.end(),
+            [](const Timed& a, const Timed& b) { return a.ms > b.ms; });
+  std::printf("ours slowest pairs (ms/matches/features):");
+  for (std::size_t k = 0; k < std::min<std::size_t>(5, ours_slowest.size()); ++k) {
+    std::printf(" %.3f/%d/%d+%d", ours_slowest[k].ms, ours_slowest[k].matches,
+                ours_slowest[k].query_features, ours_slowest[k].match_features);
+  }
+  std::printf("; fastest: %.3f/%d/%d+%d\n", ours_slowest.back().ms, ours_slowest.back().matches,
+              ours_slowest.back().query_features, ours_slowest.back().match_features);
   std::printf(
       "opencv ransac median %.3f ms  max %.3f ms  (matching alone median %.3f ms)  slowest single "
       "run %.3f ms\n",
@@ -362,9 +415,9 @@ int main() {
       kThreshold, ours.precision(), ours.recall(), ransac.precision(), ransac.recall(),
       magsac.precision(), magsac.recall());
   std::printf(
-      "ours without ratio test (cross-check, Sampson 2 px): precision %.3f recall %.3f, median "
+      "ours precision-oriented (ratio 0.8, Sampson 1.4 px): precision %.3f recall %.3f, median "
       "%.3f ms\n",
-      crosscheck.precision(), crosscheck.recall(), median(crosscheck.ms));
+      precision_oriented.precision(), precision_oriented.recall(), median(precision_oriented.ms));
   std::printf("decision agreement with opencv ransac %.3f, with magsac %.3f\n", decision_agreement,
               static_cast<double>(agreements_magsac) / static_cast<double>(pair_count));
   std::printf("allocations per verify call %.3f (%llu calls)\n", allocations_per_call,
@@ -386,11 +439,11 @@ int main() {
       "\"recall_magsac\": %.4f, \"decision_agreement\": %.4f, \"allocations_per_call\": %.3f, "
       "\"features_ms_median\": %.3f, \"vo_ms_median\": %.3f, \"vo_ms_max\": %.3f, "
       "\"rectify_ms_median\": %.3f, \"vo_frames\": %zu, \"vo_valid_frames\": %zu, "
-      "\"precision_ours_crosscheck\": %.4f, \"recall_ours_crosscheck\": %.4f}\n",
+      "\"precision_ours_precision_oriented\": %.4f, \"recall_ours_precision_oriented\": %.4f}\n",
       pair_count, ours_median, ours_max, ransac_median, maximum(ransac.ms), magsac_median,
       maximum(magsac.ms), ransac_median / ours_median, ours.precision(), ours.recall(),
       ransac.precision(), ransac.recall(), magsac.precision(), magsac.recall(), decision_agreement,
       allocations_per_call, features_median, vo_ms_median, vo_ms_max, rectify_ms_median, vo_frames,
-      vo_valid, crosscheck.precision(), crosscheck.recall());
+      vo_valid, precision_oriented.precision(), precision_oriented.recall());
   return 0;
 }

@@ -26,7 +26,10 @@ struct PairCase {
   bool same_place;
 };
 constexpr std::uint32_t kSamePlaceFloor = 40;
-constexpr std::uint32_t kDifferentPlaceCeiling = 10;
+constexpr std::uint32_t kDifferentPlaceCeiling = 10;  // precision-oriented preset
+// The defaults (no ratio test) on different places: measured at most 29, bound 40 (still below
+// kSamePlaceFloor).
+constexpr std::uint32_t kDifferentPlaceCeilingDefaults = 40;
 constexpr double kAgreementBound = 1.0;  // pixels, median Sampson distance
 
 const PairCase kPairs[] = {{0, 1, true},  {2, 3, true},  {0, 2, false},
@@ -107,35 +110,50 @@ class EurocLoopPairs : public ::testing::Test {
       ASSERT_TRUE(store_.store(static_cast<FrameIndex>(frame), features.view()).ok());
     }
     ASSERT_TRUE(verifier_.init(&store_, PairVerifierOptions{}).ok());
+    ASSERT_TRUE(precise_.init(&store_, PairVerifierOptions::precision_oriented()).ok());
   }
 
   OrbExtractor extractor_;
   FrameStore store_;
-  PairVerifier verifier_;
+  PairVerifier verifier_;  // the defaults (recall-oriented, no ratio test)
+  PairVerifier precise_;   // PairVerifierOptions::precision_oriented()
 };
 
 TEST_F(EurocLoopPairs, SamePlacesManyInliersDifferentPlacesFew) {
   for (const PairCase& pair : kPairs) {
-    const VerificationResult ours =
-        verifier_.verify(static_cast<FrameIndex>(pair.query), static_cast<FrameIndex>(pair.match));
-    const OpenCvReference reference =
-        opencv_reference(store_.find(static_cast<FrameIndex>(pair.query)),
-                         store_.find(static_cast<FrameIndex>(pair.match)));
-    std::printf("pair (%d,%d) %s: ours %u matches %u inliers | OpenCV %zu matches %d inliers\n",
-                pair.query, pair.match, pair.same_place ? "same place     " : "different place",
-                ours.matches, ours.inliers, reference.first.size(), reference.inliers);
+    const auto query = static_cast<FrameIndex>(pair.query);
+    const auto match = static_cast<FrameIndex>(pair.match);
+    const VerificationResult ours = verifier_.verify(query, match);
+    const VerificationResult precise = precise_.verify(query, match);
+    const OpenCvReference reference = opencv_reference(store_.find(query), store_.find(match));
+    std::printf(
+        "pair (%d,%d) %s: ours %u matches %u inliers | precision-oriented %u matches %u inliers | "
+        "OpenCV %zu matches %d inliers\n",
+        pair.query, pair.match, pair.same_place ? "same place     " : "different place",
+        ours.matches, ours.inliers, precise.matches, precise.inliers, reference.first.size(),
+        reference.inliers);
     ASSERT_TRUE(ours.available);
-    // Measured (x86-64): same places 80 and 57 inliers (OpenCV 116 and 102), different places
-    // 7, 0, 0, 0 (OpenCV 13 to 14). Bounds with room for ORB differences between architectures.
+    ASSERT_TRUE(precise.available);
+    // Measured (x86-64) with the defaults (no ratio test, Sampson 2.5 px): same places 103 and 87
+    // inliers (OpenCV 116 and 102), different places 29, 19, 29, 16 (OpenCV 13 to 14: like
+    // OpenCV, and a little more so, the defaults find a spurious F with more than TH = 8 inliers
+    // between different places). With the precision-oriented preset (ratio 0.8, Sampson 1.4 px):
+    // same places 80 and 57, different places 7, 0, 0, 0. Bounds with room for ORB differences
+    // between architectures.
     if (pair.same_place) {
       EXPECT_GE(ours.inliers, kSamePlaceFloor);
-      // Our counts track OpenCV's: fewer (the ratio test removes ambiguous matches) but of the
-      // same order (measured ratio 0.69 and 0.56).
-      EXPECT_GE(static_cast<double>(ours.inliers), 0.4 * reference.inliers);
+      EXPECT_GE(precise.inliers, kSamePlaceFloor);
+      // Our counts track OpenCV's: of the same order (measured ratio 0.89 and 0.85 for the
+      // defaults, 0.69 and 0.56 for the preset, whose ratio test removes ambiguous matches).
+      EXPECT_GE(static_cast<double>(ours.inliers), 0.6 * reference.inliers);
       EXPECT_LE(static_cast<double>(ours.inliers), 1.2 * reference.inliers);
+      EXPECT_GE(static_cast<double>(precise.inliers), 0.4 * reference.inliers);
+      EXPECT_LE(static_cast<double>(precise.inliers), 1.2 * reference.inliers);
     } else {
-      EXPECT_LE(ours.inliers, kDifferentPlaceCeiling);
-      EXPECT_LT(static_cast<int>(ours.inliers), reference.inliers);
+      // The defaults: far below the same places (>= 87) though above TH; the preset: few.
+      EXPECT_LE(ours.inliers, kDifferentPlaceCeilingDefaults);
+      EXPECT_LE(precise.inliers, kDifferentPlaceCeiling);
+      EXPECT_LT(static_cast<int>(precise.inliers), reference.inliers);
     }
   }
 }

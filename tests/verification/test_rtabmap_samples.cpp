@@ -94,15 +94,16 @@ class RtabmapSamples : public ::testing::Test {
   FrameStore store_;
 };
 
-// Floors measured on x86-64 with the default options (OrbOptions{}, PairVerifierOptions{}):
-// precision 0.804 (TH 8) rising to 1.000 (TH 15, 16); recall 0.789 (TH 8) falling to 0.711
-// (TH 16). The floors leave about 0.05 for ORB differences between OpenCV's SSE and NEON code
-// paths (aarch64 under qemu). For comparison, OpenCV's path (cross-check + FM_RANSAC 2 px) on the
-// same pairs has precision 0.50 and recall 0.94 at TH 8 (lcv_bench_verify): it accepts almost
-// every pair.
-constexpr double kPrecisionFloor = 0.75;
-constexpr double kRecallFloor = 0.66;
-constexpr double kPrecisionFloorAtSixteen = 0.95;
+// Floors measured on x86-64 with the default options (OrbOptions{}, PairVerifierOptions{}: no
+// ratio test, Sampson 2.5 px, chosen so that at TH = 8 precision and recall are each at least
+// OpenCV RANSAC's minus 0.02 in lcv_bench_verify, docs/vision.md): precision 0.500 (TH 8) to
+// 0.542 (TH 16), recall 0.925 (TH 8) falling to 0.873 (TH 16). Like OpenCV's path (precision
+// 0.50, recall 0.94 at TH 8) the defaults accept most different-place pairs; the floors guard
+// the recall (and precision against falling below chance). They leave about 0.05 for ORB
+// differences between OpenCV's SSE and NEON code paths (aarch64 under qemu).
+constexpr double kPrecisionFloor = 0.45;
+constexpr double kRecallFloor = 0.82;
+constexpr double kRecallFloorAtEight = 0.87;
 
 TEST_F(RtabmapSamples, PrecisionRecallOverThresholds) {
   const Curve curve = evaluate(PairVerifierOptions{}, true);
@@ -110,16 +111,36 @@ TEST_F(RtabmapSamples, PrecisionRecallOverThresholds) {
     EXPECT_GE(curve.precision[threshold], kPrecisionFloor) << "TH " << threshold;
     EXPECT_GE(curve.recall[threshold], kRecallFloor) << "TH " << threshold;
   }
-  EXPECT_GE(curve.precision[16], kPrecisionFloorAtSixteen);
+  EXPECT_GE(curve.recall[8], kRecallFloorAtEight);
   // A higher threshold can only accept fewer pairs.
   for (std::uint32_t threshold = 9; threshold <= 16; ++threshold) {
     EXPECT_LE(curve.recall[threshold], curve.recall[threshold - 1]);
   }
 }
 
-// The sweep behind the defaults (run with --gtest_also_run_disabled_tests): the ratio test trades
-// recall for precision; without it (ratio 1.0, the cross-check alone, as OpenCV's path) recall
-// reaches 0.92 at precision 0.51.
+// The precision-oriented preset (ratio 0.8, Sampson 1.4 px; the default before the sweep),
+// measured on x86-64: precision 0.804 (TH 8) rising to 1.000 (TH 15, 16); recall 0.789 (TH 8)
+// falling to 0.711 (TH 16). Floors with the same room for ORB differences.
+constexpr double kPresetPrecisionFloor = 0.75;
+constexpr double kPresetRecallFloor = 0.66;
+constexpr double kPresetPrecisionFloorAtSixteen = 0.95;
+
+TEST_F(RtabmapSamples, PrecisionOrientedPresetOverThresholds) {
+  const Curve curve = evaluate(PairVerifierOptions::precision_oriented(), true);
+  for (std::uint32_t threshold = 8; threshold <= 16; ++threshold) {
+    EXPECT_GE(curve.precision[threshold], kPresetPrecisionFloor) << "TH " << threshold;
+    EXPECT_GE(curve.recall[threshold], kPresetRecallFloor) << "TH " << threshold;
+  }
+  EXPECT_GE(curve.precision[16], kPresetPrecisionFloorAtSixteen);
+  for (std::uint32_t threshold = 9; threshold <= 16; ++threshold) {
+    EXPECT_LE(curve.recall[threshold], curve.recall[threshold - 1]);
+  }
+}
+
+// A small sweep over TH = 8..16 (run with --gtest_also_run_disabled_tests); the full sweep at
+// TH = 8 behind the defaults is `lcv_bench_verify --sweep`. The ratio test trades recall for
+// precision; without it (ratio 1.0, the cross-check alone, as OpenCV's path) recall reaches
+// 0.92-0.94 at precision 0.50-0.51.
 TEST_F(RtabmapSamples, DISABLED_Sweep) {
   for (float ratio : {0.7F, 0.8F, 0.9F, 1.0F}) {
     for (float threshold : {1.4F, 2.0F}) {

@@ -32,9 +32,9 @@ void hamming_distance_row(const Descriptor256& descriptor, const Descriptor256* 
 }
 
 Status HammingMatcher::init(std::size_t max_descriptors, const HammingMatchOptions& options) {
-  if (max_descriptors == 0 || max_descriptors > UINT32_MAX) {
+  if (max_descriptors == 0 || max_descriptors > kMaxDescriptors) {
     return Status::error(StatusCode::kInvalidArgument,
-                         "HammingMatcher: max_descriptors %zu is not in [1, 2^32 - 1]",
+                         "HammingMatcher: max_descriptors %zu is not in [1, 32767]",
                          max_descriptors);
   }
   if (!(options.ratio > 0.0F && options.ratio <= 1.0F)) {
@@ -47,12 +47,19 @@ Status HammingMatcher::init(std::size_t max_descriptors, const HammingMatchOptio
                          Descriptor256::kBits);
   }
   row_distances_.reset(new (std::nothrow) std::uint16_t[max_descriptors]);
-  column_best_distance_.reset(new (std::nothrow) std::uint16_t[max_descriptors]);
-  column_best_index_.reset(new (std::nothrow) std::uint32_t[max_descriptors]);
-  if (!row_distances_ || !column_best_distance_ || !column_best_index_) {
+  work_row_.reset(new (std::nothrow) std::int16_t[max_descriptors]);
+  column_best_distance_.reset(new (std::nothrow) std::int16_t[max_descriptors]);
+  column_best_index_.reset(new (std::nothrow) std::int16_t[max_descriptors]);
+  column_numbers_.reset(new (std::nothrow) std::int16_t[max_descriptors]);
+  padded_second_.reset(new (std::nothrow) Descriptor256[max_descriptors]);
+  if (!row_distances_ || !work_row_ || !column_best_distance_ || !column_best_index_ ||
+      !column_numbers_ || !padded_second_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "HammingMatcher: cannot allocate work arrays for %zu descriptors",
                          max_descriptors);
+  }
+  for (std::size_t j = 0; j < max_descriptors; ++j) {
+    column_numbers_[j] = static_cast<std::int16_t>(j);
   }
   max_descriptors_ = max_descriptors;
   options_ = options;
@@ -68,44 +75,72 @@ std::uint32_t HammingMatcher::match(const Descriptor256* first, std::uint32_t fi
   if (first_count == 0 || second_count == 0) {
     return 0;
   }
-  constexpr std::uint16_t kUnset = 0xFFFF;
-  std::uint16_t* const row = row_distances_.get();
-  std::uint16_t* const column_best = column_best_distance_.get();
-  std::uint32_t* const column_index = column_best_index_.get();
-  std::fill(column_best, column_best + second_count, kUnset);
-  std::fill(column_index, column_index + second_count, 0U);
+  // Added to the distances of padding rows and columns: above any real distance (<= 256) and any
+  // max_distance, so padding never wins, never passes, and never changes a real pair's result.
+  // All the per-row scans below work on 16-bit signed lanes (distances <= 1280, indices <
+  // 32768), which SSE2 and NEON compare, min and blend natively.
+  constexpr std::int16_t kPadding = 512;
+  constexpr std::int16_t kUnset = INT16_MAX;
+  std::uint16_t* const distances = row_distances_.get();
+  std::int16_t* const row = work_row_.get();
+  std::int16_t* const column_best = column_best_distance_.get();
+  std::int16_t* const column_index = column_best_index_.get();
+  const std::int16_t* const iota = column_numbers_.get();
+  Descriptor256* const padded = padded_second_.get();
+  // Fixed cost: the second set is copied into a buffer of the full capacity (zero padding) and
+  // every one of the limit x limit distances is computed and scanned, whatever the counts.
+  std::copy(second, second + second_count, padded);
+  std::fill(padded + second_count, padded + limit, Descriptor256{});
+  std::fill(column_best, column_best + limit, kUnset);
+  std::fill(column_index, column_index + limit, std::int16_t{0});
+  const Descriptor256 padding_row{};
 
   // Pass over the rows: the nearest and second-nearest neighbour of every first descriptor, and
-  // (by the way) the nearest first descriptor of every second descriptor. Candidate matches are
-  // written first and filtered by the mutual check afterwards, in place.
+  // (by the way) the nearest first descriptor of every second descriptor (ties to the lower row).
+  // Padding rows come after the real ones and carry the penalty, so they cannot displace a real
+  // row. Every scan is a plain min / compare / select over the row without data-dependent
+  // branches (vectorised by the compiler), so the time depends on the capacity only. Candidate
+  // matches are written first and filtered by the mutual check afterwards, in place.
   std::uint32_t candidate_count = 0;
-  for (std::uint32_t i = 0; i < first_count; ++i) {
-    hamming_distance_row(first[i], second, second_count, row);
-    std::uint32_t best = kUnset;
-    std::uint32_t second_best = kUnset;
-    std::uint32_t best_index = 0;
-    for (std::uint32_t j = 0; j < second_count; ++j) {
-      const std::uint32_t distance = row[j];
-      if (distance < best) {
-        second_best = best;
-        best = distance;
-        best_index = j;
-      } else if (distance < second_best) {
-        second_best = distance;
-      }
-      if (distance < column_best[j]) {
-        column_best[j] = static_cast<std::uint16_t>(distance);
-        column_index[j] = i;
-      }
+  for (std::uint32_t i = 0; i < limit; ++i) {
+    const bool real_row = i < first_count;
+    hamming_distance_row(real_row ? first[i] : padding_row, padded, limit, distances);
+    const auto row_penalty = static_cast<std::int16_t>(real_row ? 0 : kPadding);
+    const auto row_number = static_cast<std::int16_t>(i);
+    std::int16_t best = kUnset;
+    for (std::uint32_t j = 0; j < limit; ++j) {
+      const auto distance =
+          static_cast<std::int16_t>(distances[j] + row_penalty + (j < second_count ? 0 : kPadding));
+      row[j] = distance;
+      best = std::min(best, distance);
+      const bool closer = distance < column_best[j];
+      column_best[j] = closer ? distance : column_best[j];
+      column_index[j] = closer ? row_number : column_index[j];
     }
-    if (best > options_.max_distance) {
+    // The first column at the best distance, then the smallest distance of all other columns
+    // (equal to best when the best is tied).
+    // (Masks instead of conditional expressions, which GCC does not vectorise here.)
+    std::int16_t best_column = kUnset;
+    for (std::uint32_t j = 0; j < limit; ++j) {
+      const auto at_best = static_cast<std::int16_t>(-static_cast<int>(row[j] == best));
+      const auto candidate = static_cast<std::int16_t>((iota[j] & at_best) | (kUnset & ~at_best));
+      best_column = candidate < best_column ? candidate : best_column;
+    }
+    std::int16_t second_best = kUnset;
+    for (std::uint32_t j = 0; j < limit; ++j) {
+      const auto is_best = static_cast<std::int16_t>(-static_cast<int>(iota[j] == best_column));
+      const auto candidate = static_cast<std::int16_t>((kUnset & is_best) | (row[j] & ~is_best));
+      second_best = candidate < second_best ? candidate : second_best;
+    }
+    if (!real_row || static_cast<std::uint32_t>(best) > options_.max_distance) {
       continue;
     }
     if (second_count > 1 &&
         !(static_cast<float>(best) < options_.ratio * static_cast<float>(second_best))) {
       continue;
     }
-    matches[candidate_count++] = DescriptorMatch{i, best_index, best};
+    matches[candidate_count++] = DescriptorMatch{i, static_cast<std::uint32_t>(best_column),
+                                                 static_cast<std::uint32_t>(best)};
   }
   if (!options_.mutual_check) {
     return candidate_count;
@@ -113,7 +148,7 @@ std::uint32_t HammingMatcher::match(const Descriptor256* first, std::uint32_t fi
   std::uint32_t kept = 0;
   for (std::uint32_t k = 0; k < candidate_count; ++k) {
     const DescriptorMatch candidate = matches[k];
-    if (column_index[candidate.second] == candidate.first) {
+    if (static_cast<std::uint32_t>(column_index[candidate.second]) == candidate.first) {
       matches[kept++] = candidate;
     }
   }

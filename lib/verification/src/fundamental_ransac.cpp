@@ -122,7 +122,9 @@ Status FundamentalRansac::init(std::size_t max_points, const FundamentalRansacOp
   second_y_.reset(new (std::nothrow) float[max_points]);
   permutation_.reset(new (std::nothrow) std::uint32_t[max_points]);
   work_mask_.reset(new (std::nothrow) std::uint8_t[max_points]);
-  if (!first_x_ || !first_y_ || !second_x_ || !second_y_ || !permutation_ || !work_mask_) {
+  valid_.reset(new (std::nothrow) std::uint8_t[max_points]);
+  if (!first_x_ || !first_y_ || !second_x_ || !second_y_ || !permutation_ || !work_mask_ ||
+      !valid_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FundamentalRansac: cannot allocate work arrays for %zu points",
                          max_points);
@@ -174,6 +176,7 @@ std::uint32_t FundamentalRansac::score(const Eigen::Matrix3d& fundamental_pixels
   const float* const y1 = first_y_.get();
   const float* const x2 = second_x_.get();
   const float* const y2 = second_y_.get();
+  const std::uint8_t* const valid = valid_.get();
   std::uint32_t inliers = 0;
   for (std::uint32_t i = 0; i < count; ++i) {
     const float line0 = f00 * x1[i] + f01 * y1[i] + f02;
@@ -183,7 +186,7 @@ std::uint32_t FundamentalRansac::score(const Eigen::Matrix3d& fundamental_pixels
     const float back1 = f01 * x2[i] + f11 * y2[i] + f21;
     const float error = x2[i] * line0 + y2[i] * line1 + line2;
     const float denominator = line0 * line0 + line1 * line1 + back0 * back0 + back1 * back1;
-    inliers += (error * error <= threshold_squared * denominator) ? 1U : 0U;
+    inliers += ((error * error <= threshold_squared * denominator) ? 1U : 0U) & valid[i];
   }
   return inliers;
 }
@@ -209,7 +212,8 @@ void FundamentalRansac::mark_inliers(const Eigen::Matrix3d& fundamental_pixels, 
     const float back1 = f01 * x2 + f11 * y2 + f21;
     const float error = x2 * line0 + y2 * line1 + line2;
     const float denominator = line0 * line0 + line1 * line1 + back0 * back0 + back1 * back1;
-    mask[i] = (error * error <= threshold_squared * denominator) ? 1U : 0U;
+    mask[i] = static_cast<std::uint8_t>(
+        ((error * error <= threshold_squared * denominator) ? 1U : 0U) & valid_[i]);
   }
 }
 
@@ -230,10 +234,8 @@ bool FundamentalRansac::refine(const Eigen::Matrix3d& fundamental_pixels, std::u
   Matrix9d normal = Matrix9d::Zero();
   std::uint32_t used = 0;
   double row[9];
+  // Every slot is accumulated (weight 0 for outliers and padding): a fixed cost.
   for (std::uint32_t i = 0; i < count; ++i) {
-    if (work_mask_[i] == 0) {
-      continue;
-    }
     const double x1 = (static_cast<double>(first_x_[i]) - n.first_center_x) * n.first_scale;
     const double y1 = (static_cast<double>(first_y_[i]) - n.first_center_y) * n.first_scale;
     const double x2 = (static_cast<double>(second_x_[i]) - n.second_center_x) * n.second_scale;
@@ -246,6 +248,7 @@ bool FundamentalRansac::refine(const Eigen::Matrix3d& fundamental_pixels, std::u
           line(0) * line(0) + line(1) * line(1) + back(0) * back(0) + back(1) * back(1);
       weight = denominator > 1e-12 ? 1.0 / denominator : 0.0;
     }
+    weight *= static_cast<double>(work_mask_[i]);
     epipolar_row(x1, y1, x2, y2, row);
     for (int r = 0; r < 9; ++r) {
       const double scaled = weight * row[r];
@@ -253,10 +256,7 @@ bool FundamentalRansac::refine(const Eigen::Matrix3d& fundamental_pixels, std::u
         normal(r, c) += scaled * row[c];
       }
     }
-    ++used;
-  }
-  if (used < kSampleSize) {
-    return false;
+    used += work_mask_[i];
   }
   for (int r = 0; r < 9; ++r) {
     for (int c = 0; c < r; ++c) {
@@ -264,7 +264,7 @@ bool FundamentalRansac::refine(const Eigen::Matrix3d& fundamental_pixels, std::u
     }
   }
   const Eigen::SelfAdjointEigenSolver<Matrix9d> solver(normal);
-  if (solver.info() != Eigen::Success) {
+  if (used < kSampleSize || solver.info() != Eigen::Success) {
     return false;
   }
   const Vector9d f = solver.eigenvectors().col(0);
@@ -298,6 +298,17 @@ FundamentalSummary FundamentalRansac::estimate(const PointCorrespondence* corres
     sum_x2 += static_cast<double>(c.second_x);
     sum_y2 += static_cast<double>(c.second_y);
     permutation_[i] = i;
+    valid_[i] = 1;
+  }
+  // Fixed cost: the slots up to max_points are padded (at the origin, masked out), and every
+  // hypothesis and refinement is scored over all of them.
+  const auto slots = static_cast<std::uint32_t>(max_points_);
+  for (std::uint32_t i = count; i < slots; ++i) {
+    first_x_[i] = 0.0F;
+    first_y_[i] = 0.0F;
+    second_x_[i] = 0.0F;
+    second_y_[i] = 0.0F;
+    valid_[i] = 0;
   }
   Normalisation& n = normalisation_;
   const double inverse_count = 1.0 / static_cast<double>(count);
@@ -320,7 +331,7 @@ FundamentalSummary FundamentalRansac::estimate(const PointCorrespondence* corres
   Eigen::Matrix3d best_normalised = Eigen::Matrix3d::Zero();
   std::uint32_t best_inliers = 0;
   double system[8][9];
-  double f[9];
+  double f[9] = {0, 0, 0, 0, 0, 0, 0, 0, 1};
   for (std::uint32_t iteration = 0; iteration < options_.iterations; ++iteration) {
     for (std::uint32_t k = 0; k < kSampleSize; ++k) {
       const std::uint32_t pick = k + generator.uniform_below(count - k);
@@ -332,18 +343,14 @@ FundamentalSummary FundamentalRansac::estimate(const PointCorrespondence* corres
                    (static_cast<double>(second_y_[i]) - n.second_center_y) * n.second_scale,
                    system[k]);
     }
-    if (!solve_eight_point(system, f)) {
-      ++summary.degenerate_samples;
-      continue;
-    }
+    // A degenerate sample is scored too (and its score discarded): the same work every iteration.
+    const bool solved = solve_eight_point(system, f);
     const Eigen::Matrix3d hypothesis_normalised = reshape(f);
     const Eigen::Matrix3d hypothesis = to_pixels(hypothesis_normalised);
-    if (!hypothesis.allFinite()) {
-      ++summary.degenerate_samples;
-      continue;
-    }
-    const std::uint32_t inliers = score(hypothesis, count);
-    if (inliers > best_inliers) {
+    const bool usable = solved && hypothesis.allFinite();
+    summary.degenerate_samples += usable ? 0U : 1U;
+    const std::uint32_t inliers = score(hypothesis, slots);
+    if (usable && inliers > best_inliers) {
       best_inliers = inliers;
       best = hypothesis;
       best_normalised = hypothesis_normalised;
@@ -359,21 +366,21 @@ FundamentalSummary FundamentalRansac::estimate(const PointCorrespondence* corres
   // (An 8-point hypothesis fits its own sample exactly, so without the rank-2 constraint every
   // set of 8 random matches would score 8 inliers.)
   Eigen::Matrix3d model = to_pixels(rank_two(best_normalised));
-  std::uint32_t model_inliers = model.allFinite() ? score(model, count) : 0U;
+  std::uint32_t model_inliers = model.allFinite() ? score(model, slots) : 0U;
   Eigen::Matrix3d consensus = best;  // the model whose inliers the next refinement fits
+  // Every round runs (fixed cost); once one fails or loses inliers, the later ones are discarded.
+  bool refining = true;
   for (std::uint32_t round = 0; round < options_.refinement_rounds; ++round) {
     Eigen::Matrix3d refined;
-    if (!refine(consensus, count, round > 0, &refined)) {
-      break;
+    const bool refined_ok = refine(consensus, slots, round > 0, &refined);
+    const std::uint32_t inliers = score(refined_ok ? refined : consensus, slots);
+    refining = refining && refined_ok && inliers >= model_inliers;
+    if (refining) {
+      model = refined;
+      model_inliers = inliers;
+      consensus = refined;
+      ++summary.refinement_rounds_accepted;
     }
-    const std::uint32_t inliers = score(refined, count);
-    if (inliers < model_inliers) {
-      break;
-    }
-    model = refined;
-    model_inliers = inliers;
-    consensus = refined;
-    ++summary.refinement_rounds_accepted;
   }
   best = model;
   best_inliers = model_inliers;

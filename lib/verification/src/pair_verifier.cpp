@@ -35,9 +35,10 @@ Status PairVerifier::init(const FrameStore* store, const PairVerifierOptions& op
   LCV_RETURN_IF_ERROR(
       ransac_.init(std::min(options.max_features, options.max_ransac_points), options.ransac));
   matches_.reset(new (std::nothrow) DescriptorMatch[options.max_features]);
+  sorted_matches_.reset(new (std::nothrow) DescriptorMatch[options.max_features]);
   correspondences_.reset(new (std::nothrow) PointCorrespondence[options.max_features]);
   inlier_mask_.reset(new (std::nothrow) std::uint8_t[options.max_features]);
-  if (!matches_ || !correspondences_ || !inlier_mask_) {
+  if (!matches_ || !sorted_matches_ || !correspondences_ || !inlier_mask_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "PairVerifier: cannot allocate buffers for %u features",
                          options.max_features);
@@ -65,10 +66,24 @@ PairVerification PairVerifier::verify_features(const FrameFeatures& query,
                                                    match.descriptors, match.count, matches_.get());
   std::uint32_t ransac_count = match_count;
   if (match_count > ransac_.max_points()) {
-    std::sort(matches_.get(), matches_.get() + match_count,
-              [](const DescriptorMatch& a, const DescriptorMatch& b) {
-                return a.distance < b.distance || (a.distance == b.distance && a.first < b.first);
-              });
+    // Keep the matches of smallest distance (ties by first index): a stable counting sort by
+    // distance (<= 256) of the matches, which the matcher wrote in increasing first index.
+    // O(matches + 257), no comparison sort.
+    std::fill(histogram_.begin(), histogram_.end(), 0U);
+    for (std::uint32_t k = 0; k < match_count; ++k) {
+      ++histogram_[std::min<std::uint32_t>(matches_[k].distance, kMaxDistance)];
+    }
+    std::uint32_t offset = 0;
+    for (std::uint32_t& bin : histogram_) {
+      const std::uint32_t size = bin;
+      bin = offset;
+      offset += size;
+    }
+    for (std::uint32_t k = 0; k < match_count; ++k) {
+      const DescriptorMatch m = matches_[k];
+      sorted_matches_[histogram_[std::min<std::uint32_t>(m.distance, kMaxDistance)]++] = m;
+    }
+    std::copy(sorted_matches_.get(), sorted_matches_.get() + match_count, matches_.get());
     ransac_count = static_cast<std::uint32_t>(ransac_.max_points());
   }
   for (std::uint32_t k = 0; k < ransac_count; ++k) {

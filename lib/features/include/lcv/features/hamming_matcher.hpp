@@ -3,12 +3,16 @@
 // section 7.1) and a mutual (cross) check, in one pass over the distance matrix.
 //
 // Contract
-// - init(max_descriptors, options) allocates the work arrays (about 14 bytes per descriptor);
-// match()
-//   never allocates.
-// - match() computes every distance between the first and the second set exactly once:
-//   first_count * second_count Hamming distances (four 64-bit XOR + POPCNT each) plus O(first_count
-//   + second_count) bookkeeping — a fixed cost for given counts, independent of the content.
+// - init(max_descriptors, options) allocates the work arrays (about 42 bytes per descriptor);
+//   match() never allocates.
+// - match() has a fixed cost for the configured capacity, whatever the two counts: the second set
+//   is copied into a zero-padded buffer of max_descriptors entries and all max_descriptors^2
+//   Hamming distances (four 64-bit XOR + POPCNT each) are computed and scanned; padding rows and
+//   columns carry a penalty of 512 bits, so they never win, never pass max_distance and leave the
+//   result identical to matching the real descriptors alone. The scans of each row (minimum,
+//   first index of the minimum, second minimum, column minima) have no data-dependent branch.
+//   Only the O(candidates) mutual-check filter depends on the content. (An empty set returns at
+//   once.) max_descriptors is at most 32767 (kMaxDescriptors).
 //   On x86-64 the distance loop is built twice (with and without the POPCNT instruction) and the
 //   first call picks the one the CPU supports (GCC target_clones); elsewhere popcount64 is the
 //   compiler's (one NEON CNT + ADDV on aarch64).
@@ -49,6 +53,9 @@ struct DescriptorMatch {
 
 class HammingMatcher {
  public:
+  /// Largest capacity: the scans work on 16-bit signed lanes (indices included).
+  static constexpr std::size_t kMaxDescriptors = 32767;
+
   HammingMatcher() noexcept = default;
   HammingMatcher(const HammingMatcher&) = delete;
   HammingMatcher& operator=(const HammingMatcher&) = delete;
@@ -66,9 +73,12 @@ class HammingMatcher {
  private:
   HammingMatchOptions options_;
   std::size_t max_descriptors_ = 0;
-  std::unique_ptr<std::uint16_t[]> row_distances_;         // distances of one first descriptor
-  std::unique_ptr<std::uint16_t[]> column_best_distance_;  // per second descriptor
-  std::unique_ptr<std::uint32_t[]> column_best_index_;     // per second descriptor
+  std::unique_ptr<std::uint16_t[]> row_distances_;        // distances of one first descriptor
+  std::unique_ptr<std::int16_t[]> work_row_;              // distances + padding penalties
+  std::unique_ptr<std::int16_t[]> column_best_distance_;  // per second descriptor
+  std::unique_ptr<std::int16_t[]> column_best_index_;     // per second descriptor
+  std::unique_ptr<std::int16_t[]> column_numbers_;        // 0, 1, 2, ...
+  std::unique_ptr<Descriptor256[]> padded_second_;        // second set, zero-padded to capacity
 };
 
 /// Writes the distances from `descriptor` to each of `others[0..count)` into `distances`.

@@ -23,9 +23,12 @@
 // Contract
 // - init(max_points, options) allocates the work arrays (about 25 bytes per point); estimate()
 //   never allocates (Eigen fixed-size matrices only).
-// - Worst-case cost for n <= max_points correspondences: iterations * (8-point solve, about 700
-//   flops, + n Sampson evaluations of about 25 flops) + refinement_rounds * (45 n + a 9x9 symmetric
-//   eigen-decomposition + n Sampson evaluations). No early termination: the cost depends on n only.
+// - Fixed cost for m = max_points, whatever the count n (>= 8) of correspondences: the unused
+//   slots are padded and masked, so every call does iterations * (8-point solve, about 700 flops,
+//   + m Sampson evaluations of about 25 flops) + refinement_rounds * (45 m + a 9x9 symmetric
+//   eigen-decomposition + m Sampson evaluations). No early termination; degenerate samples are
+//   scored (and ignored) too; all refinement rounds run (those after the first rejected one are
+//   discarded). With fewer than 8 correspondences the call returns at once.
 // - Deterministic: the same points, options and generator state give the same result on x86-64
 //   and aarch64 (no FMA contraction in this module, fixed evaluation order).
 // - Preconditions: count <= max_points (more are cut to max_points). With fewer than 8 points the
@@ -129,6 +132,7 @@ class FundamentalRansac {
   std::unique_ptr<float[]> first_x_, first_y_, second_x_, second_y_;
   std::unique_ptr<std::uint32_t[]> permutation_;
   std::unique_ptr<std::uint8_t[]> work_mask_;
+  std::unique_ptr<std::uint8_t[]> valid_;  // 1 for the call's correspondences, 0 for padding
 };
 
 }  // namespace lcv

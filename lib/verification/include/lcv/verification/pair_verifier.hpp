@@ -12,8 +12,10 @@
 //   about 100 bytes per feature for max_features). verify() and verify_features() never allocate
 //   (tests/verification proves it with the allocation guard).
 // - Fixed worst-case cost for F = max_features, P = max_ransac_points and I = ransac.iterations:
-//   F^2 Hamming distances + sorting at most F matches + I * (8-point solve + P Sampson
-//   evaluations) + refinement, no early exit; measured by lcv_bench_verify (docs/vision.md).
+//   F^2 Hamming distances (always: both sets are padded to F, lcv/features/hamming_matcher.hpp) +
+//   a counting sort of at most F matches + I * (8-point solve + P Sampson evaluations, always over
+//   the P slots with the unused ones masked) + refinement rounds, no early exit; measured by
+//   lcv_bench_verify (docs/vision.md).
 // - Deterministic: the RANSAC generator is re-seeded on every call from options.seed and the two
 //   frame indices (verify) or the given pair seed (verify_features), so a pair gives the same
 //   result whenever and in whatever order it is verified. Matching is directed (query -> match):
@@ -22,6 +24,7 @@
 //   The FrameStore must outlive the verifier.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -37,17 +40,32 @@
 
 namespace lcv {
 
+// Defaults: the recall-oriented setting chosen by `lcv_bench_verify --sweep` on the 462 real pairs
+// (docs/vision.md): no ratio test (ratio 1.0: the mutual check alone, as OpenCV's cross-checked
+// path), Hamming distance <= 128, Sampson 2.5 px, 256 iterations. At TH = 8 it has OpenCV RANSAC's
+// recall (0.944) and precision (0.506); like OpenCV it accepts most different-place pairs at that
+// threshold. precision_oriented() is the setting for callers that decide at TH = 8 and need to
+// reject different places (precision 0.816, recall 0.809 on the same pairs).
 struct PairVerifierOptions {
   /// Features per frame the verifier accepts (more are cut, strongest kept).
   std::uint32_t max_features = 500;
-  HammingMatchOptions matching;
+  HammingMatchOptions matching{1.0F, 128, true};
   /// Putative matches given to RANSAC at most: when there are more, the ones with the smallest
   /// Hamming distance are kept (ties by index). Bounds the RANSAC cost independently of the
   /// matcher's output; inlier counts saturate at this value, far above TH = 8..16.
   std::uint32_t max_ransac_points = 128;
-  FundamentalRansacOptions ransac;
+  FundamentalRansacOptions ransac{256, 2.5F, 3};
   /// Seed of the RANSAC generator (combined with the frame indices on every call).
   std::uint64_t seed = 0x6c63762d76657269ULL;
+
+  /// The precision-oriented setting (the default before the sweep): Lowe ratio 0.8, distance
+  /// <= 80 bits, Sampson 1.4 px; rejects most different-place pairs at TH = 8.
+  [[nodiscard]] static PairVerifierOptions precision_oriented() noexcept {
+    PairVerifierOptions options;
+    options.matching = HammingMatchOptions{0.8F, 80, true};
+    options.ransac.sampson_threshold = 1.4F;
+    return options;
+  }
 };
 
 /// Everything one verification found (verify_features, or the last verify()).
@@ -94,7 +112,10 @@ class PairVerifier final : public Verifier {
   PairVerifierOptions options_;
   HammingMatcher matcher_;
   FundamentalRansac ransac_;
+  static constexpr std::uint32_t kMaxDistance = 256;
   std::unique_ptr<DescriptorMatch[]> matches_;
+  std::unique_ptr<DescriptorMatch[]> sorted_matches_;
+  std::array<std::uint32_t, kMaxDistance + 1> histogram_{};
   std::unique_ptr<PointCorrespondence[]> correspondences_;
   std::unique_ptr<std::uint8_t[]> inlier_mask_;
   PairVerification last_;
