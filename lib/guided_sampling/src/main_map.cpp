@@ -24,10 +24,8 @@ Status MainMap::init(const MainMapOptions& options) {
   node_travelled_.reset(new (std::nothrow) double[options.max_windows]());
   loop_edges_.reset(new (std::nothrow) std::size_t[options.max_loops]());
   loop_kept_.reset(new (std::nothrow) bool[options.max_loops]());
-  frame_travelled_.reset(new (std::nothrow) double[frame_capacity_]());
   frame_odometry_.reset(new (std::nothrow) SE2[frame_capacity_]);
-  if (!node_odometry_ || !node_travelled_ || !loop_edges_ || !loop_kept_ || !frame_travelled_ ||
-      !frame_odometry_) {
+  if (!node_odometry_ || !node_travelled_ || !loop_edges_ || !loop_kept_ || !frame_odometry_) {
     return Status::error(StatusCode::kCapacityExceeded, "main map: out of memory");
   }
   frames_ = 0;
@@ -42,7 +40,6 @@ void MainMap::add_frame(const SE2& odometry_pose, double travelled_m) noexcept {
   if (frames_ >= frame_capacity_) {
     return;  // beyond capacity: frames are not represented (corrected_pose falls back)
   }
-  frame_travelled_[frames_] = travelled_m;
   frame_odometry_[frames_] = odometry_pose;
   if (frames_ % options_.window == 0) {
     const std::size_t node = windows_;

@@ -86,8 +86,7 @@ class MainMap {
   std::size_t loops_ = 0;
   std::size_t kept_loops_ = 0;
   std::uint64_t dropped_loops_ = 0;
-  std::unique_ptr<double[]> frame_travelled_;  // travelled distance of every frame held
-  std::unique_ptr<SE2[]> frame_odometry_;      // odometry pose of every frame held
+  std::unique_ptr<SE2[]> frame_odometry_;  // odometry pose of every frame held
   std::size_t frame_capacity_ = 0;
 };
 
