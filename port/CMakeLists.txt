@@ -1,9 +1,31 @@
-# lcv::port — the platform layer: clock, log and (issue 7) camera interfaces, with sibling
-# implementations (linux/ now; v4l2, replay and sim cameras to come). lib/ never includes port/.
+# lcv::port — the platform layer: clock, log and camera interfaces (include/lcv/port/), the Linux
+# clock and log (linux/), and the camera implementations as siblings, each its own library:
+#   v4l2/    lcv::port_v4l2    V4L2 streaming capture (Bumblebee2 Y16, GREY)
+#   replay/  lcv::port_replay  KITTI odometry, EuRoC, a folder of raw frames
+#   sim/     lcv::port_sim     the software-in-the-loop campus camera
+# lib/ never includes port/; port/ may use lib/ (Status, RawFrame, the campus route).
 add_library(lcv_port STATIC linux/monotonic_clock.cpp linux/log.cpp)
 lcv_library_defaults(lcv_port)
 target_include_directories(lcv_port PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lcv_port PUBLIC lcv::core)
 install(DIRECTORY include/lcv/port DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lcv)
 set(LCV_INSTALLED_TARGETS ${LCV_INSTALLED_TARGETS} lcv_port CACHE INTERNAL "")
+
+# lcv_add_port(<name> SOURCES ... DEPENDS ...): the static library lcv_port_<name> (alias
+# lcv::port_<name>); its public headers live in include/lcv/port/ beside the interfaces.
+function(lcv_add_port name)
+  cmake_parse_arguments(arg "" "" "SOURCES;DEPENDS" ${ARGN})
+  set(target lcv_port_${name})
+  add_library(${target} STATIC ${arg_SOURCES})
+  lcv_library_defaults(${target})
+  target_link_libraries(${target} PUBLIC lcv_port ${arg_DEPENDS})
+  set(LCV_INSTALLED_TARGETS ${LCV_INSTALLED_TARGETS} ${target} CACHE INTERNAL "")
+endfunction()
+
+foreach(implementation IN ITEMS v4l2 replay sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${implementation}/CMakeLists.txt)
+    add_subdirectory(${implementation})
+  endif()
+endforeach()

@@ -38,7 +38,7 @@ lcv_add_test(lcv_test_core
     core/test_status.cpp
   LIBRARIES lcv::core)
 
-lcv_add_test(lcv_test_port SOURCES port/test_clock_log.cpp LIBRARIES lcv::port)
+add_subdirectory(port)
 
 # Tests (and benchmarks) of the other modules live in tests/<module>/CMakeLists.txt.
 foreach(module IN LISTS LCV_MODULES)
