@@ -7,6 +7,7 @@ lcv_add_module(capture
     src/calibration.cpp
     src/pgm.cpp
     src/rectification.cpp
+    src/stereo_decoder.cpp
   PUBLIC_DEPENDS
     lcv::core
     lcv_deps::opencv_core

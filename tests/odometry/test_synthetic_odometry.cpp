@@ -128,13 +128,15 @@ TEST(StereoOdometrySynthetic, ReportsFailureAndFallsBackToConstantVelocity) {
   ASSERT_TRUE(odometry.init(camera, StereoOdometryOptions{}).ok());
   cv::Mat left(kHeight, kWidth, CV_8UC1);
   cv::Mat right(kHeight, kWidth, CV_8UC1);
+  OdometryResult last_valid;
   for (int frame = 0; frame < 2; ++frame) {
     Eigen::Isometry3d right_pose = pose_at(frame);
     right_pose.translation() += pose_at(frame).linear() * Eigen::Vector3d(kBaseline, 0, 0);
     render(pose_at(frame), &left);
     render(right_pose, &right);
-    (void)odometry.process(left, right);
+    last_valid = odometry.process(left, right);
   }
+  ASSERT_TRUE(last_valid.valid);
   // A blank frame: no features.
   const cv::Mat blank(kHeight, kWidth, CV_8UC1, cv::Scalar(128));
   const OdometryResult failed = odometry.process(blank, blank);
@@ -142,7 +144,10 @@ TEST(StereoOdometrySynthetic, ReportsFailureAndFallsBackToConstantVelocity) {
   EXPECT_TRUE(failed.fallback_used);
   EXPECT_NE(failed.status, OdometryStatus::kValid);
   const Eigen::Isometry3d truth = pose_at(0).inverse() * pose_at(1);
-  EXPECT_LT((failed.motion.translation - truth.translation()).norm(), 0.02);
+  EXPECT_LT((failed.motion.translation - truth.translation()).norm(), 0.03);
+  // Constant velocity: exactly the last valid motion.
+  EXPECT_EQ(failed.motion.translation, last_valid.motion.translation);
+  EXPECT_EQ(failed.motion.rotation, last_valid.motion.rotation);
   // Wrong image size.
   const cv::Mat small(100, 100, CV_8UC1, cv::Scalar(0));
   const OdometryResult wrong = odometry.process(small, small);

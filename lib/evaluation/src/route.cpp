@@ -1,9 +1,13 @@
 #include "lcv/evaluation/route.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "lcv/core/random.hpp"
 
@@ -73,7 +77,11 @@ constexpr int kDy[4] = {0, 1, 0, -1};
 
 }  // namespace
 
-Route campus_route(const CampusRouteOptions& options) {
+namespace {
+
+// The drive on the grid with sharp corners (the heading turns at most kCornerRate per frame);
+// `vertices` receives the intersections in the order they are reached, from the start.
+Route campus_route_grid(const CampusRouteOptions& options, std::vector<Eigen::Vector2d>* vertices) {
   Route route;
   route.name = "campus";
   Pcg32 random(options.seed, 0x63616d70ULL);  // stream "camp"
@@ -100,6 +108,9 @@ Route campus_route(const CampusRouteOptions& options) {
   double along = 0.0;  // metres along the current segment
   double heading_angle = 0.0;
   const double kCornerRate = 0.35;  // rad per frame at most while turning: rounded corners
+  if (vertices != nullptr) {
+    vertices->emplace_back(0.0, 0.0);
+  }
   for (std::size_t frame = 0; frame < options.frames; ++frame) {
     const double px = (x + kDx[heading] * along / block) * block;
     const double py = (y + kDy[heading] * along / block) * block;
@@ -119,6 +130,9 @@ Route campus_route(const CampusRouteOptions& options) {
     x += kDx[heading];
     y += kDy[heading];
     along -= block;
+    if (vertices != nullptr) {
+      vertices->emplace_back(x * block, y * block);
+    }
     int best[3];
     int best_count = 0;
     int best_visits = 1 << 30;
@@ -157,6 +171,103 @@ Route campus_route(const CampusRouteOptions& options) {
     }
   }
   return route;
+}
+
+// One piece of the smooth path: a straight line from `start` along `direction`, or a circular
+// arc around `centre` of `radius` from angle `start_angle`, turning `turn` (+1 left, -1 right).
+struct PathPiece {
+  bool arc = false;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  double start_angle = 0.0;
+  double turn = 1.0;
+  double length = 0.0;
+};
+
+// The grid route with every 90-degree corner replaced by a circular arc of radius r tangent to
+// both streets (a vehicle turning at a crossing), sampled every metres_per_frame along the path.
+// U-turns (only at dead ends) stay sharp.
+Route campus_route_smooth(const CampusRouteOptions& options) {
+  // The same street sequence as the grid route, long enough for the shorter smooth path.
+  CampusRouteOptions longer = options;
+  longer.frames = options.frames + options.frames / 4 + 64;
+  std::vector<Eigen::Vector2d> vertices;
+  campus_route_grid(longer, &vertices);
+  const double r = std::min(options.corner_radius_m, options.block_metres / 2.0);
+  std::vector<PathPiece> pieces;
+  Eigen::Vector2d cursor = vertices[0];
+  for (std::size_t i = 1; i + 1 < vertices.size(); ++i) {
+    const Eigen::Vector2d d_in = (vertices[i] - vertices[i - 1]).normalized();
+    const Eigen::Vector2d d_out = (vertices[i + 1] - vertices[i]).normalized();
+    const double cross = d_in.x() * d_out.y() - d_in.y() * d_out.x();
+    const double dot = d_in.dot(d_out);
+    if (std::fabs(cross) < 0.5) {
+      if (dot < 0.0) {  // U-turn: a sharp corner
+        PathPiece line;
+        line.start = cursor;
+        line.direction = d_in;
+        line.length = (vertices[i] - cursor).norm();
+        pieces.push_back(line);
+        cursor = vertices[i];
+      }
+      continue;  // straight on
+    }
+    // Line up to the arc, then the quarter circle.
+    const Eigen::Vector2d arc_start = vertices[i] - r * d_in;
+    PathPiece line;
+    line.start = cursor;
+    line.direction = d_in;
+    line.length = (arc_start - cursor).norm();
+    pieces.push_back(line);
+    PathPiece arc;
+    arc.arc = true;
+    arc.turn = cross > 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector2d normal(-d_in.y() * arc.turn, d_in.x() * arc.turn);  // towards the turn
+    arc.centre = arc_start + r * normal;
+    arc.radius = r;
+    const Eigen::Vector2d from_centre = arc_start - arc.centre;
+    arc.start_angle = std::atan2(from_centre.y(), from_centre.x());
+    arc.length = r * M_PI / 2.0;
+    pieces.push_back(arc);
+    cursor = vertices[i] + r * d_out;
+  }
+  Route route;
+  route.name = "campus";
+  route.poses.reserve(options.frames);
+  std::size_t piece = 0;
+  double piece_begin = 0.0;  // path length at the start of `piece`
+  for (std::size_t frame = 0; frame < options.frames && piece < pieces.size(); ++frame) {
+    const double s = static_cast<double>(frame) * options.metres_per_frame;
+    while (piece < pieces.size() && s > piece_begin + pieces[piece].length) {
+      piece_begin += pieces[piece].length;
+      ++piece;
+    }
+    if (piece >= pieces.size()) {
+      break;
+    }
+    const PathPiece& p = pieces[piece];
+    const double along = s - piece_begin;
+    if (!p.arc) {
+      const Eigen::Vector2d position = p.start + along * p.direction;
+      route.poses.emplace_back(position.x(), position.y(),
+                               std::atan2(p.direction.y(), p.direction.x()));
+    } else {
+      const double angle = p.start_angle + p.turn * along / p.radius;
+      const Eigen::Vector2d position =
+          p.centre + p.radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+      route.poses.emplace_back(position.x(), position.y(), angle + p.turn * M_PI / 2.0);
+    }
+  }
+  return route;
+}
+
+}  // namespace
+
+Route campus_route(const CampusRouteOptions& options) {
+  return options.corner_radius_m > 0.0 ? campus_route_smooth(options)
+                                       : campus_route_grid(options, nullptr);
 }
 
 }  // namespace lcv

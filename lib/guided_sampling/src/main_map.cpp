@@ -24,8 +24,10 @@ Status MainMap::init(const MainMapOptions& options) {
   node_travelled_.reset(new (std::nothrow) double[options.max_windows]());
   loop_edges_.reset(new (std::nothrow) std::size_t[options.max_loops]());
   loop_kept_.reset(new (std::nothrow) bool[options.max_loops]());
+  loop_geometry_.reset(new (std::nothrow) LoopGeometry[options.max_loops]);
   frame_odometry_.reset(new (std::nothrow) SE2[frame_capacity_]);
-  if (!node_odometry_ || !node_travelled_ || !loop_edges_ || !loop_kept_ || !frame_odometry_) {
+  if (!node_odometry_ || !node_travelled_ || !loop_edges_ || !loop_kept_ || !loop_geometry_ ||
+      !frame_odometry_) {
     return Status::error(StatusCode::kCapacityExceeded, "main map: out of memory");
   }
   frames_ = 0;
@@ -103,6 +105,8 @@ bool MainMap::add_loop(std::uint32_t query, std::uint32_t match) noexcept {
   }
   loop_edges_[loops_] = edge;
   loop_kept_[loops_] = true;
+  loop_geometry_[loops_] =
+      LoopGeometry{offset_query.translation(), offset_match.translation(), sigma};
   ++loops_;
   return true;
 }
@@ -117,9 +121,30 @@ Status MainMap::solve(pose_graph::Summary* summary) {
   options.kernel = options_.kernel;
   options.kernel_width = options_.kernel_width;
   pose_graph::Solver<SE2> solver;
-  LCV_RETURN_IF_ERROR(solver.init(graph_, options));
   pose_graph::Summary local;
-  LCV_RETURN_IF_ERROR(solver.solve(graph_, summary != nullptr ? summary : &local));
+  pose_graph::Summary& result = summary != nullptr ? *summary : local;
+  const std::size_t stages = std::max<std::size_t>(1, options_.solve_stages);
+  if (stages == 1) {
+    LCV_RETURN_IF_ERROR(solver.init(graph_, options));
+    LCV_RETURN_IF_ERROR(solver.solve(graph_, &result));
+  } else {
+    // Stage s enables the first loops_ * s / stages loops (zero information for the others: the
+    // pattern stays, so the solver analyses it once).
+    for (std::size_t loop = 0; loop < loops_; ++loop) {
+      set_loop_measurement(loop, false);
+    }
+    LCV_RETURN_IF_ERROR(solver.init(graph_, options));
+    int iterations = 0;
+    for (std::size_t stage = 1; stage <= stages; ++stage) {
+      const std::size_t enabled = loops_ * stage / stages;
+      for (std::size_t loop = 0; loop < enabled; ++loop) {
+        set_loop_measurement(loop, true);
+      }
+      LCV_RETURN_IF_ERROR(solver.solve(graph_, &result));
+      iterations += result.iterations;
+    }
+    result.iterations = iterations;
+  }
   // Which loops does the robust kernel keep (weight >= 0.5)?
   kept_loops_ = 0;
   for (std::size_t loop = 0; loop < loops_; ++loop) {
@@ -134,6 +159,21 @@ Status MainMap::solve(pose_graph::Summary* summary) {
     kept_loops_ += loop_kept_[loop] ? 1U : 0U;
   }
   return Status();
+}
+
+void MainMap::set_loop_measurement(std::size_t loop, bool enabled) noexcept {
+  const std::size_t index = loop_edges_[loop];
+  const pose_graph::Edge<SE2>& edge = graph_.edge(index);
+  const LoopGeometry& geometry = loop_geometry_[loop];
+  const double relative_angle =
+      graph_.estimate(edge.to).angle() - graph_.estimate(edge.from).angle();
+  const Eigen::Vector2d position =
+      geometry.query_offset -
+      Eigen::Rotation2Dd(relative_angle).toRotationMatrix() * geometry.match_offset;
+  const Eigen::Matrix2d information =
+      enabled ? Eigen::Matrix2d(Eigen::Matrix2d::Identity() / (geometry.sigma * geometry.sigma))
+              : Eigen::Matrix2d(Eigen::Matrix2d::Zero());
+  graph_.set_position_edge_measurement(index, position, information);
 }
 
 SE2 MainMap::corrected_pose(std::uint32_t frame, const SE2& odometry_pose) const noexcept {

@@ -21,6 +21,52 @@ constexpr double kMinimumDepth = 0.05;
 constexpr std::uint32_t kSampleSize = 3;
 constexpr float kNoRightMatch = -1.0F;
 
+// Sub-pixel disparity of the left pixel (x, y) around the integer disparity `initial`: the sum of
+// absolute differences of the (2 radius + 1)^2 patch at (x, y) in the left image against the right
+// image at disparities initial - 2 .. initial + 2, and a parabola through the smallest cost and its
+// two neighbours (offset clamped to half a pixel). Returns `fallback` when a patch leaves an image
+// or the minimum lies at the end of the search range. O(5 (2 radius + 1)^2), no allocation.
+double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long y, long initial,
+                        long radius, double fallback) noexcept {
+  constexpr long kSearch = 2;
+  const long width = left.cols;
+  const long height = left.rows;
+  if (y - radius < 0 || y + radius >= height || x - radius < 0 || x + radius >= width ||
+      x - initial - kSearch - radius < 0 || x - initial + kSearch + radius >= width) {
+    return fallback;
+  }
+  long costs[2 * kSearch + 1];
+  for (long k = -kSearch; k <= kSearch; ++k) {
+    const long shift = initial + k;
+    long cost = 0;
+    for (long dy = -radius; dy <= radius; ++dy) {
+      const std::uint8_t* l = left.ptr<std::uint8_t>(static_cast<int>(y + dy)) + (x - radius);
+      const std::uint8_t* r =
+          right.ptr<std::uint8_t>(static_cast<int>(y + dy)) + (x - shift - radius);
+      for (long dx = 0; dx <= 2 * radius; ++dx) {
+        cost += std::labs(static_cast<long>(l[dx]) - static_cast<long>(r[dx]));
+      }
+    }
+    costs[k + kSearch] = cost;
+  }
+  long best = 0;
+  for (long k = 1; k <= 2 * kSearch; ++k) {
+    if (costs[k] < costs[best]) {
+      best = k;
+    }
+  }
+  if (best == 0 || best == 2 * kSearch) {
+    return fallback;
+  }
+  const auto before = static_cast<double>(costs[best - 1]);
+  const auto at = static_cast<double>(costs[best]);
+  const auto after = static_cast<double>(costs[best + 1]);
+  const double curvature = before - 2.0 * at + after;
+  double offset = curvature > 0.0 ? 0.5 * (before - after) / curvature : 0.0;
+  offset = std::clamp(offset, -0.5, 0.5);
+  return static_cast<double>(initial + best - kSearch) + offset;
+}
+
 // The exponential map of so(3) (Rodrigues' formula).
 Eigen::Matrix3d exp_so3(const Eigen::Vector3d& omega) noexcept {
   const double angle = omega.norm();
@@ -162,6 +208,10 @@ void StereoOdometry::reset() noexcept {
   last_valid_motion_ = RigidMotion{};
 }
 
+FrameFeatures StereoOdometry::left_features() const noexcept {
+  return frames_[current_] && has_previous_ ? frames_[current_]->left.view() : FrameFeatures{};
+}
+
 const StereoMatch* StereoOdometry::stereo_matches() const noexcept {
   return frames_[current_] ? frames_[current_]->stereo.get() : nullptr;
 }
@@ -169,7 +219,8 @@ std::uint32_t StereoOdometry::stereo_match_count() const noexcept {
   return frames_[current_] ? frames_[current_]->stereo_count : 0U;
 }
 
-void StereoOdometry::match_stereo(Frame& frame) noexcept {
+void StereoOdometry::match_stereo(Frame& frame, const cv::Mat& left_image,
+                                  const cv::Mat& right_image) noexcept {
   Workspace& w = *workspace_;
   const std::uint32_t height = camera_.height;
   const Keypoint* right_points = frame.right.keypoints();
@@ -233,9 +284,18 @@ void StereoOdometry::match_stereo(Frame& frame) noexcept {
       continue;
     }
     const Keypoint& right = right_points[best_index];
-    const double disparity = static_cast<double>(left.x - right.x);
+    double disparity = static_cast<double>(left.x - right.x);
+    if (options_.subpixel_radius > 0) {
+      disparity =
+          refine_disparity(left_image, right_image, std::lround(static_cast<double>(left.x)),
+                           std::lround(static_cast<double>(left.y)), std::lround(disparity),
+                           static_cast<long>(options_.subpixel_radius), disparity);
+      if (disparity < static_cast<double>(options_.min_disparity)) {
+        continue;
+      }
+    }
     const double depth = camera_.focal * camera_.baseline / disparity;
-    frame.right_x[i] = right.x;
+    frame.right_x[i] = static_cast<float>(static_cast<double>(left.x) - disparity);
     frame.points[i] = Eigen::Vector3d(
         (static_cast<double>(left.x) - camera_.center_x) * depth / camera_.focal,
         (static_cast<double>(left.y) - camera_.center_y) * depth / camera_.focal, depth);
@@ -479,7 +539,7 @@ OdometryResult StereoOdometry::process(const cv::Mat& left, const cv::Mat& right
     has_previous_ = false;
     return result;
   }
-  match_stereo(frame);
+  match_stereo(frame, left, right);
   if (has_previous_) {
     result = estimate(*frames_[current_], frame);
   } else {

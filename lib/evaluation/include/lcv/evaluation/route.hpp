@@ -33,6 +33,11 @@ struct CampusRouteOptions {
   int blocks_x = 4;                ///< campus of blocks_x x blocks_y blocks
   int blocks_y = 3;
   double explore_probability = 0.6;  ///< at a crossing: least-visited street (else any street)
+  /// 0: the position turns at the crossing and the heading follows at most 0.35 rad per frame
+  /// (the constraint-level evaluation's route). > 0: every corner is a circular arc of this
+  /// radius (at most block_metres / 2) tangent to both streets, as a vehicle drives it — the
+  /// image simulator's route, whose camera must not jump. The same streets in the same order.
+  double corner_radius_m = 0.0;
   std::uint64_t seed = 1;
 };
 

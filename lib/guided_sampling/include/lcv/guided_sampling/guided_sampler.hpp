@@ -140,6 +140,8 @@ class GuidedSampler {
   [[nodiscard]] const OdometryTrajectory& trajectory() const noexcept { return trajectory_; }
   [[nodiscard]] const GuidedSamplerStatistics& statistics() const noexcept { return statistics_; }
   [[nodiscard]] const GuidedSamplerOptions& options() const noexcept { return options_; }
+  /// The report of the last step() (empty before the first).
+  [[nodiscard]] const StepReport& last_report() const noexcept { return report_; }
   /// Hypothesis slots in use (<= M).
   [[nodiscard]] std::size_t hypothesis_count() const noexcept { return times_sampled_.size(); }
   /// Times hypothesis `slot` guided a verification / its importance weight.

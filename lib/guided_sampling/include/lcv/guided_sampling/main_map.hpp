@@ -48,6 +48,12 @@ struct MainMapOptions {
   pose_graph::RobustKernel kernel = pose_graph::RobustKernel::kDcs;
   double kernel_width = 1.0;  ///< DCS Phi (or Huber / Cauchy width)
   int max_iterations = 20;
+  /// solve() brings the loops in over this many stages, in the order they arrived, each stage
+  /// starting from the last one's estimate — as if the map had been solved while they arrived, so
+  /// that the robust kernel judges each loop against a map its predecessors already corrected
+  /// (one stage: all loops at once, against the odometry). Each stage re-derives the loops'
+  /// node-to-node rotation from the current estimate.
+  std::size_t solve_stages = 1;
 };
 
 class MainMap {
@@ -73,6 +79,8 @@ class MainMap {
   /// Loops whose robust weight after the last solve is at least 0.5 (the map "keeps" them).
   [[nodiscard]] std::size_t kept_loops() const noexcept { return kept_loops_; }
   [[nodiscard]] bool loop_kept(std::size_t loop_index) const noexcept;
+  /// The pose graph (window nodes, odometry and loop edges), e.g. to write it as g2o.
+  [[nodiscard]] const pose_graph::Graph<SE2>& graph() const noexcept { return graph_; }
 
  private:
   MainMapOptions options_;
@@ -80,6 +88,13 @@ class MainMap {
   std::unique_ptr<SE2[]> node_odometry_;       // odometry pose of each window node
   std::unique_ptr<double[]> node_travelled_;   // travelled distance at each node
   std::unique_ptr<std::size_t[]> loop_edges_;  // edge index of each loop
+  struct LoopGeometry {
+    Eigen::Vector2d query_offset = Eigen::Vector2d::Zero();  // t(d_i): frame i from its node
+    Eigen::Vector2d match_offset = Eigen::Vector2d::Zero();  // t(d_j)
+    double sigma = 1.0;
+  };
+  std::unique_ptr<LoopGeometry[]> loop_geometry_;
+  void set_loop_measurement(std::size_t loop, bool enabled) noexcept;
   std::unique_ptr<bool[]> loop_kept_;
   std::uint32_t frames_ = 0;
   std::size_t windows_ = 0;

@@ -9,7 +9,8 @@
 //   1. ORB with grid bucketing in the left and the right image (OrbExtractor).
 //   2. Stereo: for each left feature the right features within row_tolerance of its row and with
 //      disparity in [min_disparity, max_disparity] (a row index built by counting sort); nearest
-//      by Hamming distance with a ratio test. Triangulation: Z = f b / d, X = (u - c_x) Z / f,
+//      by Hamming distance with a ratio test; the disparity refined to sub-pixel by patch SAD and
+//      a parabola (subpixel_radius). Triangulation: Z = f b / d, X = (u - c_x) Z / f,
 //      Y = (v - c_y) Z / f.
 //   3. Temporal: the current left features against the previous frame's triangulated ones
 //      (HammingMatcher, ratio + mutual check), image displacement <= max_displacement.
@@ -93,6 +94,12 @@ struct StereoOdometryOptions {
   /// ratio can be loose).
   float stereo_ratio = 0.9F;
   std::uint32_t stereo_max_distance = 64;
+  /// Sub-pixel disparity: SAD of a (2 r + 1)^2 patch over +-2 px of the feature match and a
+  /// parabola through the minimum (0 = off: the keypoints' disparity). Keypoint positions are
+  /// whole pixels at the finest pyramid level, and at a 12 cm baseline a far point has a few
+  /// pixels of disparity: rounding alone made depth, and so the speed, biased (measured on the
+  /// simulated campus: -6.4 % speed without, docs/vision.md).
+  std::uint32_t subpixel_radius = 3;
   /// Temporal matching (HammingMatcher).
   HammingMatchOptions temporal_matching = {0.8F, 64, true};
   /// Largest image displacement of a feature between consecutive frames, pixels.
@@ -159,6 +166,11 @@ class StereoOdometry {
   /// Forgets the previous frame (the next one is a first frame).
   void reset() noexcept;
 
+  /// Left-image features of the last frame whose features were extracted (place recognition and
+  /// the frame store reuse them: one ORB extraction per image). Empty before the first frame, after
+  /// reset() and after a frame whose images were rejected (kInvalidImage).
+  [[nodiscard]] FrameFeatures left_features() const noexcept;
+
   /// Stereo matches of the last processed frame.
   [[nodiscard]] const StereoMatch* stereo_matches() const noexcept;
   [[nodiscard]] std::uint32_t stereo_match_count() const noexcept;
@@ -168,7 +180,7 @@ class StereoOdometry {
  private:
   struct Frame;
   struct Workspace;
-  void match_stereo(Frame& frame) noexcept;
+  void match_stereo(Frame& frame, const cv::Mat& left, const cv::Mat& right) noexcept;
   OdometryResult estimate(const Frame& previous, Frame& current) noexcept;
 
   StereoCameraModel camera_;

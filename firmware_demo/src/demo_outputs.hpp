@@ -1,0 +1,77 @@
+// The firmware demo's outputs (written once, after the per-frame loop): trajectories in KITTI and
+// TUM formats, the final pose graph as g2o, the verified loops as CSV, SVG plots and report.json.
+// Offline code: it allocates freely.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lcv/core/raw_frame.hpp"
+#include "lcv/core/status.hpp"
+#include "lcv/geometry/se2.hpp"
+#include "lcv/pipeline/pipeline.hpp"
+
+namespace lcv::demo {
+
+/// What the loop recorded for every processed frame.
+struct FrameLog {
+  std::uint64_t timestamp_us = 0;
+  GroundTruthPose truth;
+  double frame_ms = 0.0;
+  lcv::FrameResult result;  ///< what the pipeline did with it
+};
+
+/// Every verification of the run (for precision-recall against ground truth).
+struct VerificationLog {
+  std::uint32_t query = 0;
+  std::uint32_t match = 0;
+  std::uint32_t inliers = 0;
+};
+
+/// Counters of the run that are not in the pipeline.
+struct RunCounters {
+  std::string source;
+  std::uint64_t camera_frames = 0;
+  std::uint64_t camera_dropped = 0;
+  std::uint64_t camera_corrupt = 0;
+  std::uint64_t camera_timeouts = 0;
+  std::uint64_t decode_corrupt = 0;
+  double deadline_ms = 100.0;
+  std::uint64_t deadline_misses = 0;
+  std::int64_t allocations_after_init = -1;  ///< -1: not counted in this build
+  std::int64_t allocations_outside_pipeline = -1;
+  double map_solve_ms = 0.0;
+  int map_iterations = 0;
+  double wall_seconds = 0.0;
+  double setup_seconds = 0.0;
+};
+
+/// Evaluation against ground truth (MISSION.md protocol), filled by evaluate().
+struct Evaluation {
+  bool has_ground_truth = false;
+  double loop_precision = 1.0;
+  double loop_recall = 0.0;
+  double map_loop_precision = 1.0;
+  double ate_odometry_m = 0.0;
+  double ate_corrected_m = 0.0;
+  std::uint64_t frames_with_partner = 0;
+  std::uint64_t loops_correct = 0;
+  std::uint64_t map_loops_correct = 0;
+  double recall_at_precision_1 = 0.0;
+  double auc = 0.0;
+  std::vector<std::pair<double, double>> curve;  ///< (recall, precision) over TH = 8..
+  std::vector<std::uint32_t> curve_thresholds;
+};
+
+/// Computes the evaluation (when every frame has ground truth).
+Evaluation evaluate(const Pipeline& pipeline, const std::vector<FrameLog>& frames,
+                    const std::vector<VerificationLog>& verifications,
+                    double loop_distance_m = 10.0);
+
+/// Writes every output file into `directory` (created if needed). Errors name the file.
+Status write_outputs(const std::string& directory, const Pipeline& pipeline,
+                     const std::vector<FrameLog>& frames, const RunCounters& counters,
+                     const Evaluation& evaluation);
+
+}  // namespace lcv::demo

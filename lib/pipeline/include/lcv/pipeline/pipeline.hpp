@@ -1,0 +1,240 @@
+// Pipeline: the per-frame loop of MISSION.md ("The pipeline (per frame t)") in one object — decode
+// -> rectify -> stereo visual odometry (features) -> place recognition (N_t candidates) -> guided
+// sampling with K verifications -> hypotheses -> main map — initialised once from one YAML
+// configuration (pipeline_config.hpp), then fed frame after frame with process().
+//
+// Per frame, process(raw):
+//   1. decode: StereoDecoder (deinterleave, Bayer or grey) into the two grey images; a frame that
+//      does not decode (wrong size, truncated) is counted as corrupt and skipped: no frame index
+//      is used, nothing else changes.
+//   2. rectify: StereoRectifier's lookup tables when calibration files are configured (EuRoC,
+//      Bumblebee with a calibration); skipped for already rectified sources (KITTI, simulation).
+//   3. odometry: StereoOdometry on the rectified pair (its left ORB features are reused below);
+//      the SE(3) motion T_previous_current becomes the planar u_t = (forward, left, yaw) of the
+//      camera (x right, y down, z forward): u = (t_z, -t_x, atan2(-r13, r33)). An invalid
+//      estimate uses the odometry's documented fallback (constant velocity) and is counted.
+//   4. place_recognition: the left features -> BowVector (vocabulary tree), the database is queried
+//      for the N_t best earlier frames (excluding those within minimum_travel_m of travel, which
+//      the sampler would drop as trivial), then the frame is added to the database, and its
+//      features to the frame store the verifier reads.
+//   5. sampling: GuidedSampler::step with u_t, the candidates and the PairVerifier: exactly K
+//      verifications (stage "verification"), the engine's own work ("sampling") and the hypothesis
+//      built every W frames ("hypotheses") are timed separately.
+//   6. map: the odometry pose and every verified-matched loop with at least map.min_inliers
+//      inliers go into the MainMap (append only).
+//      solve_map() optimises it on demand (not per frame: it re-analyses the pattern and
+//      allocates).
+//
+// Contract
+// - init() allocates everything (images, feature store, vocabulary, database, sampler, map, loop
+//   log). process() allocates nothing of its own; the one exception is OpenCV's ORB inside the
+//   odometry stage (lcv/features/orb_extractor.hpp), which the stage table counts when an
+//   allocation counter is given (PipelineOptions::allocations).
+// - Capacities: frame_store.capacity frames of features (older frames cannot be verified any
+//   more), the database, the sampler's rings and the map, all from the configuration; what
+//   overflows is counted (statistics()).
+// - Time: lib/ reads no clock. With PipelineOptions::clock set, every stage is timed into the
+//   stage table (count, p50, p99, max, budget overruns, allocations); without it the table stays
+//   empty and the results are the same.
+// - Deterministic: the same frames, configuration and seed give the same decisions.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include <opencv2/core.hpp>
+
+#include "lcv/capture/rectification.hpp"
+#include "lcv/capture/stereo_decoder.hpp"
+#include "lcv/core/raw_frame.hpp"
+#include "lcv/core/status.hpp"
+#include "lcv/features/frame_store.hpp"
+#include "lcv/guided_sampling/guided_sampler.hpp"
+#include "lcv/guided_sampling/main_map.hpp"
+#include "lcv/guided_sampling/pose_graph_cycle_solver.hpp"
+#include "lcv/odometry/stereo_odometry.hpp"
+#include "lcv/pipeline/pipeline_config.hpp"
+#include "lcv/pipeline/stage_timing.hpp"
+#include "lcv/place_recognition/database.hpp"
+#include "lcv/place_recognition/vocabulary.hpp"
+#include "lcv/verification/pair_verifier.hpp"
+
+namespace lcv {
+
+/// Stages of the stage table, in pipeline order.
+enum class PipelineStage : std::uint8_t {
+  kDecode,
+  kRectify,
+  kOdometry,
+  kPlaceRecognition,
+  kSampling,
+  kVerification,
+  kHypotheses,
+  kMap,
+  kFrame,  ///< the whole process() call
+};
+inline constexpr std::size_t kPipelineStageCount = 9;
+/// Lower-case name of a stage, e.g. "place_recognition".
+const char* pipeline_stage_name(PipelineStage stage) noexcept;
+
+/// Heap allocations counted by the application (e.g. a counting allocator); optional.
+struct AllocationCounter {
+  std::uint64_t (*count)(void* context) = nullptr;
+  void* context = nullptr;
+};
+
+struct PipelineOptions {
+  PipelineConfig config;
+  MicrosecondClock clock;         ///< optional: stage timing
+  AllocationCounter allocations;  ///< optional: allocations per stage
+};
+
+/// One verified-matched loop (inliers >= TH).
+struct LoopRecord {
+  static constexpr std::uint32_t kNotInMap = ~std::uint32_t{0};
+  std::uint32_t query = 0;
+  std::uint32_t match = 0;
+  std::uint32_t inliers = 0;
+  std::uint32_t frame = 0;              ///< frame at which it was verified
+  std::uint32_t map_index = kNotInMap;  ///< its loop in the main map (below map.min_inliers: none)
+};
+
+/// What process() did with one frame.
+struct FrameResult {
+  std::uint32_t frame = 0;  ///< index given to this frame (valid when processed)
+  bool processed = false;   ///< false: the frame was corrupt and skipped
+  OdometryStatus odometry = OdometryStatus::kFirstFrame;
+  bool odometry_fallback = false;
+  std::uint32_t features = 0;
+  std::uint32_t odometry_inliers = 0;
+  std::uint32_t candidates = 0;
+  std::uint32_t verifications = 0;
+  std::uint32_t matched = 0;
+  bool hypothesis_built = false;
+  SE2 motion;         ///< u_t
+  SE2 odometry_pose;  ///< dead reckoning X_t
+};
+
+struct PipelineStatistics {
+  std::uint64_t frames = 0;             ///< processed
+  std::uint64_t corrupt_frames = 0;     ///< skipped by the decoder
+  std::uint64_t odometry_failures = 0;  ///< frames whose odometry fell back
+  std::uint64_t frames_without_features = 0;
+  std::uint64_t loops_verified = 0;  ///< verified-matched pairs (inliers >= TH)
+  std::uint64_t loops = 0;           ///< of them given to the map (inliers >= map.min_inliers)
+  std::uint64_t loops_dropped = 0;   ///< beyond the loop log's or the map's capacity
+  std::uint64_t frame_store_overwritten = 0;
+  std::uint64_t database_evicted = 0;
+};
+
+class Pipeline {
+ public:
+  Pipeline() noexcept;
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  /// Loads the vocabulary and calibration named by the configuration and allocates every stage.
+  [[nodiscard]] Status init(const PipelineOptions& options);
+
+  /// Processes one raw frame. A corrupt frame returns its decode Status (counted, skipped); the
+  /// pipeline stays usable. See the header comment.
+  [[nodiscard]] Status process(const RawFrame& raw, FrameResult* result) noexcept;
+
+  /// Optimises the main map (allocates; on demand, not per frame). `summary` may be null.
+  [[nodiscard]] Status solve_map(pose_graph::Summary* summary);
+
+  /// Frames processed so far.
+  [[nodiscard]] std::uint32_t frame_count() const noexcept { return frames_; }
+  /// Dead-reckoning pose of frame t (t < frame_count(), within the trajectory capacity).
+  [[nodiscard]] SE2 odometry_pose(std::uint32_t frame) const noexcept;
+  /// Corrected pose of frame t after the last solve_map() (odometry before any).
+  [[nodiscard]] SE2 corrected_pose(std::uint32_t frame) const noexcept;
+  /// Travelled distance (m) at frame t.
+  [[nodiscard]] double travelled(std::uint32_t frame) const noexcept;
+
+  /// Verified-matched loops, in order (at most map.max_loops are logged).
+  [[nodiscard]] std::size_t loop_count() const noexcept { return loop_count_; }
+  [[nodiscard]] const LoopRecord& loop(std::size_t index) const noexcept { return loops_[index]; }
+  /// Loop `index` is in the map and its robust weight after the last solve_map() is >= 0.5.
+  [[nodiscard]] bool loop_kept(std::size_t index) const noexcept {
+    return loops_[index].map_index != LoopRecord::kNotInMap &&
+           map_.loop_kept(loops_[index].map_index);
+  }
+  /// Loop `index` went into the map (it has at least map.min_inliers inliers).
+  [[nodiscard]] bool loop_in_map(std::size_t index) const noexcept {
+    return loops_[index].map_index != LoopRecord::kNotInMap;
+  }
+  [[nodiscard]] std::size_t kept_loop_count() const noexcept { return map_.kept_loops(); }
+
+  /// The sampler's report of the last processed frame: every verification with its inliers
+  /// (valid until the next process()).
+  [[nodiscard]] const StepReport& last_step() const noexcept { return sampler_.last_report(); }
+
+  [[nodiscard]] const StageTimingTable& timing() const noexcept { return timing_; }
+  [[nodiscard]] const PipelineStatistics& statistics() const noexcept { return statistics_; }
+  [[nodiscard]] const GuidedSampler& sampler() const noexcept { return sampler_; }
+  [[nodiscard]] const MainMap& map() const noexcept { return map_; }
+  [[nodiscard]] const PipelineConfig& config() const noexcept { return options_.config; }
+  /// The rectified camera the odometry uses.
+  [[nodiscard]] const StereoCameraModel& camera() const noexcept { return camera_; }
+  /// Rectified images of the last processed frame.
+  [[nodiscard]] const cv::Mat& left_image() const noexcept { return *left_; }
+  [[nodiscard]] const cv::Mat& right_image() const noexcept { return *right_; }
+  /// Bytes of the pipeline's own storage, per part (for the memory budget).
+  struct MemoryUse {
+    std::size_t images = 0;
+    std::size_t rectification = 0;
+    std::size_t frame_store = 0;
+    std::size_t vocabulary = 0;
+    std::size_t database = 0;
+    std::size_t sampler = 0;
+    std::size_t trajectory_and_loops = 0;
+    [[nodiscard]] std::size_t total() const noexcept {
+      return images + rectification + frame_store + vocabulary + database + sampler +
+             trajectory_and_loops;
+    }
+  };
+  [[nodiscard]] MemoryUse memory_use() const noexcept;
+
+ private:
+  [[nodiscard]] std::uint64_t now_us() const noexcept;
+  [[nodiscard]] std::uint64_t allocations_now() const noexcept;
+  void place_recognition(std::uint32_t frame, RetrievalCandidate* candidates,
+                         std::uint32_t* count) noexcept;
+
+  PipelineOptions options_;
+  StereoDecoder decoder_;
+  StereoRectifier rectifier_;
+  bool rectify_ = false;
+  cv::Mat decoded_left_, decoded_right_, rectified_left_, rectified_right_;
+  const cv::Mat* left_ = &decoded_left_;
+  const cv::Mat* right_ = &decoded_right_;
+  StereoCameraModel camera_;
+  StereoOdometry odometry_;
+  Vocabulary vocabulary_;
+  BowVector bow_;
+  Database database_;
+  std::unique_ptr<QueryResult[]> query_results_;
+  std::unique_ptr<RetrievalCandidate[]> candidates_;
+  FrameStore frame_store_;
+  PairVerifier verifier_;
+  PoseGraphCycleSolver cycle_solver_;
+  GuidedSampler sampler_;
+  MainMap map_;
+  std::unique_ptr<SE2[]> odometry_poses_;  // ring of trajectory_capacity
+  std::unique_ptr<double[]> travelled_;
+  std::size_t trajectory_capacity_ = 0;
+  std::unique_ptr<LoopRecord[]> loops_;
+  std::size_t loop_capacity_ = 0;
+  std::size_t loop_count_ = 0;
+  StageTimingTable timing_;
+  PipelineStatistics statistics_;
+  SE2 pose_;
+  double travelled_m_ = 0.0;
+  std::uint32_t frames_ = 0;
+  bool initialised_ = false;
+};
+
+}  // namespace lcv

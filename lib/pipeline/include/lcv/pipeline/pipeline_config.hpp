@@ -1,0 +1,87 @@
+// PipelineConfig: the one YAML configuration of the onboard pipeline — every parameter of every
+// stage, with the paper's values (MISSION.md) as defaults. Keys, grouped by stage:
+//
+//   camera.*            the rectified stereo model (width, height, focal, center_x, center_y,
+//                       baseline) used when no calibration file is given; calibration.* files
+//                       (EuRoC sensor.yaml pair, or lcv's stereo layout) switch rectification on
+//                       and replace it.
+//   decoder.*           order (left_first | right_first), bayer (none | rggb | grbg | gbrg | bggr)
+//   features.*          ORB: max_features, candidate_features, grid, pyramid, fast_threshold
+//   odometry.*          stereo VO bounds and RANSAC
+//   place_recognition.* vocabulary file, database capacity, stop words
+//   verification.*      preset (recall | precision), features, RANSAC iterations, Sampson px
+//   frame_store.*       capacity (frames whose features are kept for verification)
+//   guided_sampling.*   the sampler (sampler_config.hpp): setting, K, N_t, W, TH, T_p, ...
+//   map.*               main map: loop sigma, robust kernel width, iterations
+//   budget.*            per-stage budgets in milliseconds (overruns are counted)
+//
+//   ConfigSchema schema;
+//   PipelineConfig config;
+//   declare_pipeline_config(&schema, &config);
+//   LCV_RETURN_IF_ERROR(load_config_file(path, schema));   // unknown keys are errors
+//   LCV_RETURN_IF_ERROR(config.finalise());                 // parses enums, checks consistency
+//
+// Allocation: strings and the schema allocate; this is init-time only.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "lcv/capture/stereo_decoder.hpp"
+#include "lcv/core/config.hpp"
+#include "lcv/guided_sampling/main_map.hpp"
+#include "lcv/guided_sampling/sampler_config.hpp"
+#include "lcv/odometry/stereo_odometry.hpp"
+#include "lcv/place_recognition/database.hpp"
+#include "lcv/verification/pair_verifier.hpp"
+
+namespace lcv {
+
+struct PipelineConfig {
+  // Camera (rectified model) and calibration files.
+  StereoCameraModel camera{640, 480, 400.0, 319.5, 239.5, 0.12};
+  std::string calibration_euroc_left;   ///< cam0 sensor.yaml (with calibration_euroc_right)
+  std::string calibration_euroc_right;  ///< cam1 sensor.yaml
+  std::string calibration_stereo;       ///< lcv stereo layout (lcv/capture/calibration.hpp)
+  // Decoder.
+  std::string decoder_order = "left_first";
+  std::string decoder_bayer = "none";
+  StereoDecoderOptions decoder;  ///< filled by finalise()
+  // Features and odometry.
+  StereoOdometryOptions odometry;
+  // Place recognition.
+  std::string vocabulary;  ///< path of a .lcvvoc file
+  DatabaseOptions database;
+  double stop_word_fraction = 0.1;
+  std::uint32_t stop_word_min_frames = 100;
+  // Verification.
+  std::string verification_preset = "precision";
+  PairVerifierOptions verifier;  ///< filled by finalise() from the preset and the keys
+  std::uint32_t verification_ransac_iterations = 256;
+  double verification_sampson_px = 0.0;  ///< 0: the preset's
+  std::size_t frame_store_capacity = 4000;
+  // Sampler and map.
+  GuidedSamplerConfig sampler;
+  GuidedSamplerOptions sampler_options;  ///< filled by finalise()
+  /// Verified-matched loops (inliers >= TH) enter the main map only with at least this many
+  /// inliers: TH = 8 is the sampler's decision (the paper's), the map wants stronger evidence.
+  std::uint32_t map_min_inliers = 30;
+  MainMapOptions map = [] {
+    MainMapOptions options;
+    options.solve_stages = 10;  // solve() replays the loops' arrival (main_map.hpp)
+    return options;
+  }();
+  // Budgets per stage, milliseconds (0 = none), in PipelineStage order; the last is the frame.
+  std::array<double, 9> budget_ms = {2.0, 2.0, 12.0, 3.0, 1.0, 5.0, 2.0, 0.5, 25.0};
+
+  /// Parses the enumerations and derives the stage options; an error names the key.
+  [[nodiscard]] Status finalise();
+};
+
+/// Declares every key of the configuration on `schema`, targeting `config`.
+void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config);
+
+/// Defaults, then `path` (empty: defaults only), then finalise(). Errors name the file and key.
+[[nodiscard]] Status load_pipeline_config(const std::string& path, PipelineConfig* config);
+
+}  // namespace lcv

@@ -1,0 +1,332 @@
+#include "lcv/pipeline/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+
+#include "lcv/capture/calibration.hpp"
+#include "lcv/place_recognition/vocabulary_file.hpp"
+
+namespace lcv {
+
+namespace {
+
+constexpr const char* kStageNames[kPipelineStageCount] = {
+    "decode",     "rectify", "odometry", "place_recognition", "sampling", "verification",
+    "hypotheses", "map",     "frame"};
+
+constexpr std::size_t stage_index(PipelineStage stage) noexcept {
+  return static_cast<std::size_t>(stage);
+}
+
+std::uint64_t to_us(double milliseconds) noexcept {
+  return milliseconds > 0.0 ? static_cast<std::uint64_t>(std::llround(milliseconds * 1000.0)) : 0U;
+}
+
+// The planar motion of a camera (x right, y down, z forward) moving on the ground plane, from
+// T_previous_current: forward = t_z, left = -t_x, yaw (to the left) from the current optical axis
+// (r13, r33) seen in the previous camera frame.
+SE2 planar_motion(const RigidMotion& motion) noexcept {
+  const Eigen::Matrix3d& r = motion.rotation;
+  const double yaw = std::atan2(-r(0, 2), r(2, 2));
+  return SE2(motion.translation.z(), -motion.translation.x(), yaw);
+}
+
+}  // namespace
+
+const char* pipeline_stage_name(PipelineStage stage) noexcept {
+  const std::size_t index = stage_index(stage);
+  return index < kPipelineStageCount ? kStageNames[index] : "unknown";
+}
+
+Pipeline::Pipeline() noexcept = default;
+Pipeline::~Pipeline() = default;
+
+std::uint64_t Pipeline::now_us() const noexcept {
+  const MicrosecondClock& clock = options_.clock;
+  return clock.now_us != nullptr ? clock.now_us(clock.context) : 0U;
+}
+
+std::uint64_t Pipeline::allocations_now() const noexcept {
+  const AllocationCounter& counter = options_.allocations;
+  return counter.count != nullptr ? counter.count(counter.context) : 0U;
+}
+
+Status Pipeline::init(const PipelineOptions& options) {
+  options_ = options;
+  initialised_ = false;
+  PipelineConfig& config = options_.config;
+
+  // Decoder, rectification and the camera model.
+  LCV_RETURN_IF_ERROR(decoder_.init(config.decoder));
+  LCV_RETURN_IF_ERROR(decoder_.allocate_output(&decoded_left_));
+  LCV_RETURN_IF_ERROR(decoder_.allocate_output(&decoded_right_));
+  rectify_ = !config.calibration_stereo.empty() || !config.calibration_euroc_left.empty();
+  camera_ = config.camera;
+  left_ = &decoded_left_;
+  right_ = &decoded_right_;
+  if (rectify_) {
+    StereoCalibration calibration;
+    if (!config.calibration_stereo.empty()) {
+      LCV_RETURN_IF_ERROR(load_stereo_calibration(config.calibration_stereo, &calibration));
+    } else {
+      LCV_RETURN_IF_ERROR(load_euroc_stereo(config.calibration_euroc_left,
+                                            config.calibration_euroc_right, &calibration));
+    }
+    if (calibration.left.width != config.camera.width ||
+        calibration.left.height != config.camera.height) {
+      return Status::error(StatusCode::kInvalidArgument,
+                           "calibration is for %ux%u images but camera.width/height say %ux%u",
+                           calibration.left.width, calibration.left.height, config.camera.width,
+                           config.camera.height);
+    }
+    LCV_RETURN_IF_ERROR(rectifier_.init(calibration));
+    LCV_RETURN_IF_ERROR(rectifier_.allocate_output(&rectified_left_));
+    LCV_RETURN_IF_ERROR(rectifier_.allocate_output(&rectified_right_));
+    const RectifiedStereoCamera& rectified = rectifier_.camera();
+    camera_ = StereoCameraModel{rectified.width,    rectified.height,   rectified.focal,
+                                rectified.center_x, rectified.center_y, rectified.baseline};
+    left_ = &rectified_left_;
+    right_ = &rectified_right_;
+  }
+
+  // Odometry (features inside).
+  LCV_RETURN_IF_ERROR(odometry_.init(camera_, config.odometry));
+
+  // Place recognition.
+  LCV_RETURN_IF_ERROR(load_vocabulary(config.vocabulary.c_str(), &vocabulary_));
+  LCV_RETURN_IF_ERROR(bow_.init(config.odometry.features.max_features));
+  config.database.max_entries_per_frame = config.odometry.features.max_features;
+  LCV_RETURN_IF_ERROR(database_.init(config.database, vocabulary_.word_count()));
+  const std::size_t candidates = config.sampler_options.candidates_per_frame;
+  query_results_.reset(new (std::nothrow) QueryResult[candidates]);
+  candidates_.reset(new (std::nothrow) RetrievalCandidate[candidates]);
+
+  // Verification over the frame store.
+  LCV_RETURN_IF_ERROR(
+      frame_store_.init(config.frame_store_capacity, config.odometry.features.max_features));
+  config.verifier.max_features =
+      std::min(config.verifier.max_features, config.odometry.features.max_features);
+  LCV_RETURN_IF_ERROR(verifier_.init(&frame_store_, config.verifier));
+
+  // Guided sampling (its clock is ours) and the main map.
+  GuidedSamplerOptions sampler_options = config.sampler_options;
+  sampler_options.clock = options_.clock;
+  LCV_RETURN_IF_ERROR(cycle_solver_.init(sampler_options.hypotheses.cycle_nodes));
+  LCV_RETURN_IF_ERROR(sampler_.init(sampler_options, &cycle_solver_));
+  LCV_RETURN_IF_ERROR(map_.init(config.map));
+
+  // Trajectory ring and loop log.
+  trajectory_capacity_ = std::max<std::size_t>(sampler_options.frame_capacity, 2);
+  odometry_poses_.reset(new (std::nothrow) SE2[trajectory_capacity_]);
+  travelled_.reset(new (std::nothrow) double[trajectory_capacity_]);
+  loop_capacity_ = config.map.max_loops;
+  loops_.reset(new (std::nothrow) LoopRecord[loop_capacity_]);
+  if (!query_results_ || !candidates_ || !odometry_poses_ || !travelled_ || !loops_) {
+    return Status::error(StatusCode::kCapacityExceeded, "pipeline: out of memory at init");
+  }
+
+  for (std::size_t s = 0; s < kPipelineStageCount; ++s) {
+    timing_.define(s, kStageNames[s], to_us(config.budget_ms[s]));
+  }
+  statistics_ = PipelineStatistics{};
+  loop_count_ = 0;
+  frames_ = 0;
+  pose_ = SE2();
+  travelled_m_ = 0.0;
+  initialised_ = true;
+  return Status();
+}
+
+void Pipeline::place_recognition(std::uint32_t frame, RetrievalCandidate* candidates,
+                                 std::uint32_t* count) noexcept {
+  *count = 0;
+  const FrameFeatures features = odometry_.left_features();
+  if (features.count == 0) {
+    ++statistics_.frames_without_features;
+    return;
+  }
+  if (!vocabulary_.transform(features.descriptors, features.count, &bow_).ok()) {
+    return;
+  }
+  const PipelineConfig& config = options_.config;
+  QueryOptions query;
+  query.max_results = static_cast<std::uint32_t>(config.sampler_options.candidates_per_frame);
+  query.exclude_within_distance = config.sampler_options.minimum_travel_m;
+  query.travelled_distance = travelled_m_;
+  query.stop_word_fraction = config.stop_word_fraction;
+  query.stop_word_min_frames = config.stop_word_min_frames;
+  std::uint32_t found = 0;
+  if (database_.frame_count() > 0 &&
+      database_.query(bow_, query, query_results_.get(), query.max_results, &found).ok()) {
+    for (std::uint32_t n = 0; n < found; ++n) {
+      candidates[n].frame = static_cast<std::uint32_t>(query_results_[n].frame);
+      candidates[n].score = query_results_[n].score;
+    }
+    *count = found;
+  }
+  const std::uint64_t evicted_before = database_.evicted_frames();
+  database_.add(frame, bow_, travelled_m_).ignore();  // frames increase: cannot fail here
+  statistics_.database_evicted += database_.evicted_frames() - evicted_before;
+  const std::uint64_t overwritten_before = frame_store_.overwritten_count();
+  frame_store_.store(frame, features).ignore();  // same: increasing frames, bounded features
+  statistics_.frame_store_overwritten += frame_store_.overwritten_count() - overwritten_before;
+}
+
+Status Pipeline::process(const RawFrame& raw, FrameResult* result) noexcept {
+  FrameResult local;
+  FrameResult& out = result != nullptr ? *result : local;
+  out = FrameResult{};
+  if (!initialised_) {
+    return Status::error(StatusCode::kFailedPrecondition, "pipeline: process() before init()");
+  }
+  const std::uint64_t frame_start = now_us();
+  const std::uint64_t frame_allocations = allocations_now();
+  std::uint64_t t0 = frame_start;
+  std::uint64_t a0 = frame_allocations;
+  // Records stage `stage` from (t0, a0) to now and restarts the marks.
+  auto lap = [&](PipelineStage stage) noexcept {
+    const std::uint64_t t1 = now_us();
+    const std::uint64_t a1 = allocations_now();
+    timing_.record(stage_index(stage), t1 - t0, a1 - a0);
+    t0 = t1;
+    a0 = a1;
+  };
+
+  // 1. Decode.
+  const Status decoded = decoder_.decode(raw, decoded_left_, decoded_right_);
+  if (!decoded.ok()) {
+    ++statistics_.corrupt_frames;
+    return decoded;
+  }
+  lap(PipelineStage::kDecode);
+  // 2. Rectify.
+  if (rectify_) {
+    const Status rectified =
+        rectifier_.rectify(decoded_left_, decoded_right_, rectified_left_, rectified_right_);
+    if (!rectified.ok()) {
+      ++statistics_.corrupt_frames;
+      return rectified;
+    }
+    lap(PipelineStage::kRectify);
+  }
+  const std::uint32_t frame = frames_;
+  out.frame = frame;
+  out.processed = true;
+
+  // 3. Odometry.
+  const OdometryResult odometry = odometry_.process(*left_, *right_);
+  lap(PipelineStage::kOdometry);
+  out.odometry = odometry.status;
+  out.odometry_fallback = odometry.fallback_used;
+  out.features = odometry.left_features;
+  out.odometry_inliers = odometry.inliers;
+  statistics_.odometry_failures += odometry.fallback_used ? 1U : 0U;
+  const SE2 motion = frame == 0 ? SE2() : planar_motion(odometry.motion);
+  out.motion = motion;
+  if (frame > 0) {
+    pose_ = pose_.compose(motion);
+    travelled_m_ += motion.translation().norm();
+  }
+  odometry_poses_[frame % trajectory_capacity_] = pose_;
+  travelled_[frame % trajectory_capacity_] = travelled_m_;
+  out.odometry_pose = pose_;
+
+  // 4. Place recognition.
+  std::uint32_t candidate_count = 0;
+  place_recognition(frame, candidates_.get(), &candidate_count);
+  out.candidates = candidate_count;
+  lap(PipelineStage::kPlaceRecognition);
+
+  // 5. Guided sampling: K verifications and the window's hypothesis.
+  const StepReport& report = sampler_.step(motion, candidates_.get(), candidate_count, verifier_);
+  {
+    const std::uint64_t t1 = now_us();
+    const std::uint64_t a1 = allocations_now();
+    const std::uint64_t total = t1 - t0;
+    const std::uint64_t inner = std::min(total, report.verifier_us + report.solve_us);
+    timing_.record(stage_index(PipelineStage::kSampling), total - inner, a1 - a0);
+    timing_.record(stage_index(PipelineStage::kVerification), report.verifier_us, 0);
+    if (report.hypothesis_built) {
+      timing_.record(stage_index(PipelineStage::kHypotheses), report.solve_us, 0);
+    }
+    t0 = t1;
+    a0 = a1;
+  }
+  out.verifications = static_cast<std::uint32_t>(report.verification_count);
+  out.hypothesis_built = report.hypothesis_built;
+
+  // 6. Map: the odometry pose and the matched loops.
+  map_.add_frame(pose_, travelled_m_);
+  for (std::size_t n = 0; n < report.verification_count; ++n) {
+    const VerificationRecord& record = report.verifications[n];
+    if (!record.matched) {
+      continue;
+    }
+    ++out.matched;
+    ++statistics_.loops_verified;
+    if (loop_count_ >= loop_capacity_) {
+      ++statistics_.loops_dropped;
+      continue;
+    }
+    LoopRecord& loop = loops_[loop_count_++];
+    loop = LoopRecord{record.query, record.match, record.inliers, frame, LoopRecord::kNotInMap};
+    // Matched, but the map wants at least map.min_inliers.
+    if (record.inliers >= options_.config.map_min_inliers) {
+      const std::size_t index = map_.loop_count();
+      if (map_.add_loop(record.query, record.match)) {
+        loop.map_index = static_cast<std::uint32_t>(index);
+        ++statistics_.loops;
+      } else {
+        ++statistics_.loops_dropped;
+      }
+    }
+  }
+  lap(PipelineStage::kMap);
+
+  ++frames_;
+  ++statistics_.frames;
+  timing_.record(stage_index(PipelineStage::kFrame), now_us() - frame_start,
+                 allocations_now() - frame_allocations);
+  return Status();
+}
+
+Status Pipeline::solve_map(pose_graph::Summary* summary) {
+  if (!initialised_) {
+    return Status::error(StatusCode::kFailedPrecondition, "pipeline: solve_map() before init()");
+  }
+  return map_.solve(summary);
+}
+
+SE2 Pipeline::odometry_pose(std::uint32_t frame) const noexcept {
+  return frame < frames_ ? odometry_poses_[frame % trajectory_capacity_] : SE2();
+}
+
+double Pipeline::travelled(std::uint32_t frame) const noexcept {
+  return frame < frames_ ? travelled_[frame % trajectory_capacity_] : 0.0;
+}
+
+SE2 Pipeline::corrected_pose(std::uint32_t frame) const noexcept {
+  return map_.corrected_pose(frame, odometry_pose(frame));
+}
+
+Pipeline::MemoryUse Pipeline::memory_use() const noexcept {
+  MemoryUse use;
+  const auto image_bytes = [](const cv::Mat& m) {
+    return m.empty() ? std::size_t{0} : m.total() * m.elemSize();
+  };
+  use.images = image_bytes(decoded_left_) + image_bytes(decoded_right_) +
+               image_bytes(rectified_left_) + image_bytes(rectified_right_);
+  use.rectification =
+      rectify_ ? rectifier_.left_table().storage_bytes() + rectifier_.right_table().storage_bytes()
+               : 0U;
+  use.frame_store = frame_store_.storage_bytes();
+  use.vocabulary = vocabulary_.memory_bytes();
+  use.database = database_.memory_bytes();
+  use.sampler = sampler_.storage_bytes();
+  use.trajectory_and_loops =
+      trajectory_capacity_ * (sizeof(SE2) + sizeof(double)) + loop_capacity_ * sizeof(LoopRecord);
+  return use;
+}
+
+}  // namespace lcv

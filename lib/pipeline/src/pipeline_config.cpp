@@ -1,0 +1,187 @@
+#include "lcv/pipeline/pipeline_config.hpp"
+
+namespace lcv {
+
+namespace {
+
+constexpr const char* kStageKeys[9] = {"budget.decode_ms",     "budget.rectify_ms",
+                                       "budget.odometry_ms",   "budget.place_recognition_ms",
+                                       "budget.sampling_ms",   "budget.verification_ms",
+                                       "budget.hypotheses_ms", "budget.map_ms",
+                                       "budget.frame_ms"};
+
+}  // namespace
+
+void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
+  const PipelineConfig d;
+  PipelineConfig& c = *config;
+  // Camera.
+  schema->add_integer<std::uint32_t>("camera.width", &c.camera.width, d.camera.width, 64, 8192,
+                                     "image width (pixels) of each camera");
+  schema->add_integer<std::uint32_t>("camera.height", &c.camera.height, d.camera.height, 64, 8192,
+                                     "image height (pixels)");
+  schema->add_real("camera.focal", &c.camera.focal, d.camera.focal, 1.0, 1e5,
+                   "rectified focal length (pixels), without calibration files");
+  schema->add_real("camera.center_x", &c.camera.center_x, d.camera.center_x, 0.0, 1e5,
+                   "rectified principal point x (pixels)");
+  schema->add_real("camera.center_y", &c.camera.center_y, d.camera.center_y, 0.0, 1e5,
+                   "rectified principal point y (pixels)");
+  schema->add_real("camera.baseline", &c.camera.baseline, d.camera.baseline, 1e-4, 100.0,
+                   "stereo baseline (m)");
+  schema->add_string("calibration.euroc_left", &c.calibration_euroc_left, "",
+                     "EuRoC sensor.yaml of the left camera (with euroc_right): rectify");
+  schema->add_string("calibration.euroc_right", &c.calibration_euroc_right, "",
+                     "EuRoC sensor.yaml of the right camera");
+  schema->add_string("calibration.stereo", &c.calibration_stereo, "",
+                     "lcv stereo calibration file (left, right, extrinsics): rectify");
+  // Decoder.
+  schema->add_string("decoder.order", &c.decoder_order, d.decoder_order,
+                     "which byte of a 16-bit Bumblebee pixel is the left image",
+                     {"left_first", "right_first"});
+  schema->add_string("decoder.bayer", &c.decoder_bayer, d.decoder_bayer,
+                     "Bayer pattern of the raw images (none: grey)",
+                     {"none", "rggb", "grbg", "gbrg", "bggr"});
+  // Features.
+  OrbOptions& orb = c.odometry.features;
+  const OrbOptions& od = d.odometry.features;
+  schema->add_integer<std::uint32_t>("features.max_features", &orb.max_features, od.max_features,
+                                     16, 10000, "ORB features kept per image");
+  schema->add_integer<std::uint32_t>("features.candidate_features", &orb.candidate_features,
+                                     od.candidate_features, 16, 100000,
+                                     "ORB candidates before grid bucketing");
+  schema->add_integer<std::uint32_t>("features.grid_columns", &orb.grid_columns, od.grid_columns, 1,
+                                     64, "bucketing grid columns");
+  schema->add_integer<std::uint32_t>("features.grid_rows", &orb.grid_rows, od.grid_rows, 1, 64,
+                                     "bucketing grid rows");
+  schema->add_integer<std::uint32_t>("features.pyramid_levels", &orb.pyramid_levels,
+                                     od.pyramid_levels, 1, 16, "ORB pyramid levels");
+  schema->add_real("features.scale_factor", &orb.scale_factor, od.scale_factor, 1.01F, 2.0F,
+                   "ORB pyramid scale ratio");
+  schema->add_integer<std::uint32_t>("features.fast_threshold", &orb.fast_threshold,
+                                     od.fast_threshold, 1, 255, "FAST threshold (grey levels)");
+  // Odometry.
+  StereoOdometryOptions& vo = c.odometry;
+  schema->add_real("odometry.max_disparity", &vo.max_disparity, d.odometry.max_disparity, 1.0F,
+                   1000.0F, "largest stereo disparity (pixels)");
+  schema->add_integer<std::uint32_t>("odometry.ransac_iterations", &vo.ransac_iterations,
+                                     d.odometry.ransac_iterations, 1, 100000,
+                                     "motion RANSAC samples per frame");
+  schema->add_real("odometry.inlier_threshold_px", &vo.inlier_threshold,
+                   d.odometry.inlier_threshold, 0.1, 100.0, "reprojection inlier threshold");
+  schema->add_integer<std::uint32_t>("odometry.min_inliers", &vo.min_inliers,
+                                     d.odometry.min_inliers, 3, 100000,
+                                     "fewest inliers of a valid motion");
+  schema->add_real("odometry.max_translation_m", &vo.max_translation, d.odometry.max_translation,
+                   1e-3, 100.0, "largest plausible translation per frame (m)");
+  schema->add_real("odometry.max_rotation_rad", &vo.max_rotation, d.odometry.max_rotation, 1e-3,
+                   3.2, "largest plausible rotation per frame (rad)");
+  schema->add_real("odometry.max_displacement_px", &vo.max_displacement,
+                   d.odometry.max_displacement, 1.0F, 10000.0F,
+                   "largest image motion of a feature between frames");
+  // Place recognition.
+  schema->add_string("place_recognition.vocabulary", &c.vocabulary, "",
+                     "vocabulary tree file (.lcvvoc, lcv_train_vocabulary)");
+  schema->add_integer<std::uint32_t>("place_recognition.max_frames", &c.database.max_frames,
+                                     d.database.max_frames, 1, 100000000,
+                                     "frames the database holds (the oldest leave first)");
+  schema->add_real("place_recognition.stop_word_fraction", &c.stop_word_fraction,
+                   d.stop_word_fraction, 0.0, 1.0,
+                   "skip query words held by more than this fraction of the frames");
+  schema->add_integer<std::uint32_t>("place_recognition.stop_word_min_frames",
+                                     &c.stop_word_min_frames, d.stop_word_min_frames, 0, 100000000,
+                                     "... but never words held by this few frames");
+  // Verification.
+  schema->add_string("verification.preset", &c.verification_preset, d.verification_preset,
+                     "precision: ratio 0.8, 80 bits, Sampson 1.4 px; recall: mutual check only, "
+                     "128 bits, Sampson 2.5 px",
+                     {"precision", "recall"});
+  schema->add_integer<std::uint32_t>("verification.max_features", &c.verifier.max_features,
+                                     d.verifier.max_features, 8, 10000,
+                                     "features per frame the verifier matches");
+  schema->add_integer<std::uint32_t>(
+      "verification.ransac_iterations", &c.verification_ransac_iterations,
+      d.verification_ransac_iterations, 1, 100000, "fundamental-matrix RANSAC hypotheses (fixed)");
+  schema->add_real("verification.sampson_px", &c.verification_sampson_px, d.verification_sampson_px,
+                   0.0, 100.0, "Sampson inlier threshold (px); 0: the preset's");
+  schema->add_integer<std::size_t>("frame_store.capacity", &c.frame_store_capacity,
+                                   d.frame_store_capacity, 2, 100000000,
+                                   "frames whose features are kept for verification");
+  // Sampler.
+  declare_guided_sampler_config(schema, &c.sampler);
+  // Map.
+  schema->add_integer<std::size_t>("map.max_windows", &c.map.max_windows, d.map.max_windows, 2,
+                                   100000000, "main map nodes (one per window of W frames)");
+  schema->add_integer<std::size_t>("map.max_loops", &c.map.max_loops, d.map.max_loops, 1, 100000000,
+                                   "main map loop edges");
+  schema->add_real("map.loop_sigma_m", &c.map.loop_sigma_m, d.map.loop_sigma_m, 1e-3, 1e4,
+                   "'same place' position sigma of a verified loop (m)");
+  schema->add_real("map.loop_heading_sigma", &c.map.loop_heading_sigma, d.map.loop_heading_sigma,
+                   0.0, 10.0, "heading uncertainty (rad) of a loop's node-to-node rotation");
+  schema->add_real("map.kernel_width", &c.map.kernel_width, d.map.kernel_width, 1e-6, 1e6,
+                   "DCS Phi of the loop edges");
+  schema->add_integer<std::uint32_t>("map.min_inliers", &c.map_min_inliers, d.map_min_inliers, 0,
+                                     100000, "inliers a verified loop needs to enter the map");
+  schema->add_integer<std::size_t>("map.solve_stages", &c.map.solve_stages, d.map.solve_stages, 1,
+                                   10000, "stages in which a map solve brings the loops in");
+  schema->add_integer("map.max_iterations", &c.map.max_iterations, d.map.max_iterations, 1, 1000,
+                      "Gauss-Newton iterations of a map solve");
+  for (std::size_t s = 0; s < c.budget_ms.size(); ++s) {
+    schema->add_real(kStageKeys[s], &c.budget_ms[s], d.budget_ms[s], 0.0, 1e6,
+                     "stage budget (ms, 0 = none); overruns are counted");
+  }
+}
+
+Status PipelineConfig::finalise() {
+  if (!parse_interleave_order(decoder_order.c_str(), &decoder.order)) {
+    return Status::error(StatusCode::kInvalidArgument, "key 'decoder.order': unknown value '%s'",
+                         decoder_order.c_str());
+  }
+  if (!parse_bayer_pattern(decoder_bayer.c_str(), &decoder.bayer)) {
+    return Status::error(StatusCode::kInvalidArgument, "key 'decoder.bayer': unknown value '%s'",
+                         decoder_bayer.c_str());
+  }
+  decoder.width = camera.width;
+  decoder.height = camera.height;
+  if (calibration_euroc_left.empty() != calibration_euroc_right.empty()) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "keys 'calibration.euroc_left' and 'calibration.euroc_right' go together");
+  }
+  if (!calibration_stereo.empty() && !calibration_euroc_left.empty()) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "give either 'calibration.stereo' or the 'calibration.euroc_*' pair");
+  }
+  if (vocabulary.empty()) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "key 'place_recognition.vocabulary': a vocabulary file is required");
+  }
+  const std::uint32_t verifier_features = verifier.max_features;
+  verifier = verification_preset == "recall" ? PairVerifierOptions{}
+                                             : PairVerifierOptions::precision_oriented();
+  verifier.max_features = verifier_features;
+  verifier.ransac.iterations = verification_ransac_iterations;
+  if (verification_sampson_px > 0.0) {
+    verifier.ransac.sampson_threshold = static_cast<float>(verification_sampson_px);
+  }
+  Result<GuidedSamplerOptions> parsed = sampler.options();
+  if (!parsed.ok()) {
+    return parsed.status();
+  }
+  sampler_options = *parsed;
+  database.max_entries_per_frame = odometry.features.max_features;
+  map.window = sampler_options.window;
+  map.noise = sampler_options.hypotheses;
+  return Status();
+}
+
+Status load_pipeline_config(const std::string& path, PipelineConfig* config) {
+  ConfigSchema schema;
+  declare_pipeline_config(&schema, config);
+  apply_config_defaults(schema);
+  if (!path.empty()) {
+    LCV_RETURN_IF_ERROR(load_config_file(path, schema));
+  }
+  const Status finalised = config->finalise();
+  return path.empty() || finalised.ok() ? finalised : finalised.with_prefix(path.c_str());
+}
+
+}  // namespace lcv

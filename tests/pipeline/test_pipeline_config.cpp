@@ -1,0 +1,86 @@
+#include "lcv/pipeline/pipeline_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace lcv {
+namespace {
+
+Status load(const std::string& yaml, PipelineConfig* config) {
+  ConfigSchema schema;
+  declare_pipeline_config(&schema, config);
+  apply_config_defaults(schema);
+  LCV_RETURN_IF_ERROR(load_config_text(yaml, "demo.yaml", schema));
+  return config->finalise();
+}
+
+TEST(PipelineConfig, ReadsEveryStage) {
+  PipelineConfig config;
+  const Status status = load(
+      "%YAML:1.0\n"
+      "camera: {width: 320, height: 240, focal: 300.0, baseline: 0.2}\n"
+      "decoder: {order: right_first, bayer: gbrg}\n"
+      "features: {max_features: 300}\n"
+      "place_recognition: {vocabulary: v.lcvvoc}\n"
+      "verification: {preset: recall, sampson_px: 2.0}\n"
+      "guided_sampling: {setting: '12', pairs_per_frame: 3}\n"
+      "budget: {frame_ms: 40.0}\n",
+      &config);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(config.camera.width, 320U);
+  EXPECT_DOUBLE_EQ(config.camera.baseline, 0.2);
+  EXPECT_EQ(config.decoder.order, InterleaveOrder::kRightFirst);
+  EXPECT_EQ(config.decoder.bayer, BayerPattern::kGbrg);
+  EXPECT_EQ(config.decoder.width, 320U);
+  EXPECT_EQ(config.odometry.features.max_features, 300U);
+  EXPECT_EQ(config.database.max_entries_per_frame, 300U);
+  EXPECT_FLOAT_EQ(config.verifier.ransac.sampson_threshold, 2.0F);
+  EXPECT_FLOAT_EQ(config.verifier.matching.ratio, 1.0F);  // the recall preset: no ratio test
+  EXPECT_EQ(config.sampler_options.pairs_per_frame, 3U);
+  EXPECT_EQ(config.map.window, config.sampler_options.window);
+  EXPECT_DOUBLE_EQ(config.budget_ms[8], 40.0);
+}
+
+TEST(PipelineConfig, ErrorsNameTheKey) {
+  {
+    PipelineConfig config;
+    const Status status = load("%YAML:1.0\ncamera: {widht: 3}\n", &config);
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(std::string(status.message()).find("camera.widht"), std::string::npos)
+        << status.message();
+  }
+  {
+    PipelineConfig config;
+    const Status status =
+        load("%YAML:1.0\ndecoder: {bayer: xyzw}\nplace_recognition: {vocabulary: v}\n", &config);
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(std::string(status.message()).find("decoder.bayer"), std::string::npos)
+        << status.message();
+  }
+  {
+    PipelineConfig config;
+    const Status status = load("%YAML:1.0\ncamera: {width: 3}\n", &config);
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(std::string(status.message()).find("camera.width"), std::string::npos)
+        << status.message();
+  }
+  {
+    PipelineConfig config;  // no vocabulary
+    const Status status = load("%YAML:1.0\ncamera: {width: 640}\n", &config);
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(std::string(status.message()).find("place_recognition.vocabulary"), std::string::npos)
+        << status.message();
+  }
+  {
+    PipelineConfig config;
+    const Status status =
+        load("%YAML:1.0\ncalibration: {euroc_left: a.yaml}\nplace_recognition: {vocabulary: v}\n",
+             &config);
+    ASSERT_FALSE(status.ok());
+    EXPECT_NE(std::string(status.message()).find("euroc_right"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace lcv

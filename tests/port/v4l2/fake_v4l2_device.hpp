@@ -1,0 +1,118 @@
+// FakeV4l2Device: a V4L2 capture device in memory, behind lcv::port::V4l2System, for the tests of
+// V4l2Camera. A small state machine: QUERYCAP answers `capabilities`; S_FMT echoes the request or
+// alters it (FakeV4l2Config); REQBUFS grants the asked count or `granted_buffers`; QUERYBUF gives
+// offsets index * kOffsetStep; mmap returns memory the fake owns; QBUF/DQBUF move buffer indices
+// through a FIFO. Every DQBUF "captures" a frame into the buffer: pattern_byte() for each image
+// byte, kPaddingByte for row padding, sequence numbers counting up (plus scripted gaps), timestamp
+// kFirstTimestampUs + sequence * kFramePeriodUs. Time is fake: poll() without a frame advances it
+// by the timeout, a ready poll by 1 us.
+//
+// Allocation: only in REQBUFS (the buffers and the FIFO); QBUF, DQBUF, poll never allocate (the
+// scripted events live in std::set/std::map filled before streaming; lookups do not allocate).
+#pragma once
+
+#include <linux/videodev2.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "lcv/port/v4l2_camera.hpp"
+
+namespace lcv::test {
+
+struct FakeV4l2Config {
+  int open_error = 0;  ///< errno open() fails with (0: opens)
+  std::uint32_t capabilities = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
+  std::uint32_t answer_width = 0;  ///< S_FMT answers this width instead of the asked one (0: echo)
+  std::uint32_t answer_height = 0;
+  std::uint32_t answer_pixelformat = 0;
+  std::uint32_t row_padding = 0;      ///< bytesperline = row bytes + row_padding
+  std::uint32_t granted_buffers = 0;  ///< REQBUFS grants this many (0: as asked)
+  int mmap_fail_index = -1;           ///< mmap of this buffer fails with ENOMEM
+
+  // Frame script, keyed by the index of the captured frame (0, 1, 2, ... in DQBUF order).
+  std::map<std::uint32_t, std::uint32_t> sequence_gaps;  ///< frame -> sequence numbers skipped
+  std::set<std::uint32_t> error_frames;                  ///< V4L2_BUF_FLAG_ERROR set
+  std::set<std::uint32_t> short_frames;                  ///< bytesused = half the image
+};
+
+class FakeV4l2Device final : public lcv::port::V4l2System {
+ public:
+  static constexpr int kFd = 7;
+  static constexpr std::uint32_t kOffsetStep = 0x100000;
+  static constexpr std::uint8_t kPaddingByte = 0xEE;
+  static constexpr std::uint64_t kFirstTimestampUs = 5000000;
+  static constexpr std::uint64_t kFramePeriodUs = 100000;
+
+  explicit FakeV4l2Device(FakeV4l2Config config = {}) : config_(std::move(config)) {}
+
+  /// The byte the fake writes at (row, column) of the frame with `sequence`.
+  static std::uint8_t pattern_byte(std::uint32_t sequence, std::size_t row,
+                                   std::size_t column) noexcept {
+    return static_cast<std::uint8_t>(sequence * 7U + row * 13U + column);
+  }
+
+  FakeV4l2Config& config() { return config_; }
+
+  // Scripting while streaming.
+  int not_ready_polls = 0;  ///< the next N polls time out
+  int poll_revents = 0;     ///< when nonzero, every poll answers ready with these revents
+  int dqbuf_eagain = 0;     ///< the next N DQBUFs fail with EAGAIN
+  int dqbuf_error = 0;      ///< when nonzero, every DQBUF fails with this errno
+  int qbuf_error = 0;       ///< when nonzero, every QBUF fails with this errno
+
+  // What happened.
+  int opens = 0;
+  int closes = 0;
+  int streamons = 0;
+  int streamoffs = 0;
+  int qbufs = 0;
+  int dqbufs = 0;
+  int reqbufs_zero = 0;
+  int mapped = 0;  ///< buffers currently mapped
+  int munmaps = 0;
+  std::uint32_t asked_width = 0;  ///< last S_FMT request
+  std::uint32_t asked_height = 0;
+  std::uint32_t asked_pixelformat = 0;
+  std::uint32_t asked_buffers = 0;
+  bool streaming = false;
+  [[nodiscard]] bool fd_open() const { return fd_open_; }
+  [[nodiscard]] std::size_t queued() const { return queue_count_; }
+  [[nodiscard]] std::uint32_t frames_captured() const { return frames_captured_; }
+
+  // V4l2System
+  int open(const char* path, int flags) noexcept override;
+  int close(int fd) noexcept override;
+  int ioctl(int fd, unsigned long request, void* argument) noexcept override;
+  int mmap(int fd, std::size_t length, std::int64_t offset, void** address) noexcept override;
+  int munmap(void* address, std::size_t length) noexcept override;
+  int poll(int fd, int events, int timeout_ms, int* revents) noexcept override;
+  std::uint64_t now_us() noexcept override { return now_us_; }
+
+ private:
+  int query_capability(v4l2_capability* capability) const noexcept;
+  int set_format(v4l2_format* format) noexcept;
+  int request_buffers(v4l2_requestbuffers* request);
+  int query_buffer(v4l2_buffer* buffer) const noexcept;
+  int queue_buffer(const v4l2_buffer* buffer) noexcept;
+  int dequeue_buffer(v4l2_buffer* buffer) noexcept;
+  void capture_into(std::uint32_t index, std::uint32_t sequence) noexcept;
+
+  FakeV4l2Config config_;
+  bool fd_open_ = false;
+  std::uint64_t now_us_ = 1000;
+  v4l2_pix_format format_{};
+  std::vector<std::vector<std::uint8_t>> buffers_;
+  std::vector<bool> buffer_queued_;
+  std::vector<std::uint32_t> queue_;  ///< FIFO ring of queued indices
+  std::size_t queue_head_ = 0;
+  std::size_t queue_count_ = 0;
+  std::uint32_t frames_captured_ = 0;
+  std::uint32_t next_sequence_ = 0;
+};
+
+}  // namespace lcv::test
