@@ -171,18 +171,21 @@ Evaluation evaluate(const Pipeline& pipeline, const std::vector<FrameLog>& frame
   evaluation.map_loop_precision =
       kept > 0 ? static_cast<double>(evaluation.map_loops_correct) / static_cast<double>(kept)
                : 1.0;
-  // ATE: RMS position error against the ground truth seen from its first pose.
-  double odometry_squared = 0.0, corrected_squared = 0.0;
+  // ATE (J. Sturm et al., "A benchmark for the evaluation of RGB-D SLAM systems", IROS 2012,
+  // section VI-A; evo's `evo_ape --align`): RMS position error after the rigid motion that best
+  // aligns the estimate with the ground truth (Horn's closed form, planar). Also without it: the
+  // error against the ground truth seen from its first pose, where the odometry starts.
+  std::vector<Eigen::Vector2d> truth(n), odometry(n), corrected(n);
   for (std::size_t f = 0; f < n; ++f) {
-    const SE2 truth = truth_in_start_frame(frames, f);
     const auto frame = static_cast<std::uint32_t>(f);
-    odometry_squared +=
-        (pipeline.odometry_pose(frame).translation() - truth.translation()).squaredNorm();
-    corrected_squared +=
-        (pipeline.corrected_pose(frame).translation() - truth.translation()).squaredNorm();
+    truth[f] = truth_in_start_frame(frames, f).translation();
+    odometry[f] = pipeline.odometry_pose(frame).translation();
+    corrected[f] = pipeline.corrected_pose(frame).translation();
   }
-  evaluation.ate_odometry_m = std::sqrt(odometry_squared / static_cast<double>(n));
-  evaluation.ate_corrected_m = std::sqrt(corrected_squared / static_cast<double>(n));
+  evaluation.ate_odometry_m = trajectory_rms_error(truth, odometry, true);
+  evaluation.ate_corrected_m = trajectory_rms_error(truth, corrected, true);
+  evaluation.ate_odometry_unaligned_m = trajectory_rms_error(truth, odometry, false);
+  evaluation.ate_corrected_unaligned_m = trajectory_rms_error(truth, corrected, false);
   return evaluation;
 }
 
@@ -215,12 +218,21 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
     File csv(directory + "/loops.csv");
     LCV_RETURN_IF_ERROR(csv.open_status());
     std::fprintf(csv.get(),
-                 "query,match,inliers,verified_at_frame,in_map,kept_by_map,correct,"
+                 "query,match,inliers,verified_at_frame,pose_inliers,pose_x,pose_y,pose_yaw,in_map,"
+                 "kept_by_map,correct,"
                  "true_distance_m\n");
     for (std::size_t l = 0; l < pipeline.loop_count(); ++l) {
       const LoopRecord& loop = pipeline.loop(l);
-      std::fprintf(csv.get(), "%u,%u,%u,%u,%d,%d,", loop.query, loop.match, loop.inliers,
-                   loop.frame, pipeline.loop_in_map(l) ? 1 : 0, pipeline.loop_kept(l) ? 1 : 0);
+      std::fprintf(csv.get(), "%u,%u,%u,%u,%u,", loop.query, loop.match, loop.inliers, loop.frame,
+                   loop.pose_inliers);
+      if (loop.has_pose) {
+        std::fprintf(csv.get(), "%.3f,%.3f,%.4f,", loop.match_in_query.translation().x(),
+                     loop.match_in_query.translation().y(), loop.match_in_query.angle());
+      } else {
+        std::fprintf(csv.get(), ",,,");
+      }
+      std::fprintf(csv.get(), "%d,%d,", pipeline.loop_in_map(l) ? 1 : 0,
+                   pipeline.loop_kept(l) ? 1 : 0);
       if (evaluation.has_ground_truth && loop.query < n && loop.match < n) {
         const double d = truth_distance(logged, loop.query, loop.match);
         std::fprintf(csv.get(), "%d,%.3f\n", d < 10.0 ? 1 : 0, d);
@@ -369,6 +381,9 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
     std::fprintf(out, "  \"map_loop_precision\": %.4f,\n", evaluation.map_loop_precision);
     std::fprintf(out, "  \"ate_odometry_m\": %.3f,\n  \"ate_corrected_m\": %.3f,\n",
                  evaluation.ate_odometry_m, evaluation.ate_corrected_m);
+    std::fprintf(out,
+                 "  \"ate_odometry_unaligned_m\": %.3f,\n  \"ate_corrected_unaligned_m\": %.3f,\n",
+                 evaluation.ate_odometry_unaligned_m, evaluation.ate_corrected_unaligned_m);
     std::fprintf(out,
                  "  \"frames_with_loop_partner\": %llu,\n  \"recall_at_precision_1\": %.4f,\n"
                  "  \"auc\": %.4f,\n",

@@ -53,8 +53,10 @@ struct Evaluation {
   double loop_precision = 1.0;
   double loop_recall = 0.0;
   double map_loop_precision = 1.0;
-  double ate_odometry_m = 0.0;
-  double ate_corrected_m = 0.0;
+  double ate_odometry_m = 0.0;            ///< after rigid alignment (TUM / evo definition)
+  double ate_corrected_m = 0.0;           ///< after rigid alignment
+  double ate_odometry_unaligned_m = 0.0;  ///< against the ground truth from its first pose
+  double ate_corrected_unaligned_m = 0.0;
   std::uint64_t frames_with_partner = 0;
   std::uint64_t loops_correct = 0;
   std::uint64_t map_loops_correct = 0;

@@ -446,10 +446,11 @@ int main(int argc, char** argv) {
       counters.map_solve_ms, counters.map_iterations);
   if (evaluation.has_ground_truth) {
     std::printf(
-        "  loop precision %.3f recall %.3f; map loop precision %.3f; ATE odometry %.2f m "
-        "-> corrected %.2f m\n",
+        "  loop precision %.3f recall %.3f; map loop precision %.3f; ATE (aligned) odometry "
+        "%.2f m -> corrected %.2f m (unaligned %.2f -> %.2f m)\n",
         evaluation.loop_precision, evaluation.loop_recall, evaluation.map_loop_precision,
-        evaluation.ate_odometry_m, evaluation.ate_corrected_m);
+        evaluation.ate_odometry_m, evaluation.ate_corrected_m, evaluation.ate_odometry_unaligned_m,
+        evaluation.ate_corrected_unaligned_m);
   }
   std::printf("  camera: %llu frames, %llu dropped, %llu corrupt, %llu timeouts; outputs in %s/\n",
               static_cast<unsigned long long>(counters.camera_frames),

@@ -12,3 +12,4 @@ lcv_add_module(evaluation
     lcv::guided_sampling
     lcv::geometry
     lcv::core)
+target_compile_options(lcv_evaluation PRIVATE -ffp-contract=off)

@@ -5,6 +5,7 @@
 lcv_add_module(verification
   SOURCES
     src/fundamental_ransac.cpp
+    src/loop_pose.cpp
     src/pair_verifier.cpp
   PUBLIC_DEPENDS
     lcv::features

@@ -554,16 +554,21 @@ void CampusWorld::generate_ground() {
         for (std::uint32_t k = 0; k < covers; ++k) {
           double px = 0.0;
           double py = 0.0;
-          place(random.uniform_real(margin, block_ - margin),
-                random.uniform_real(-(half - 1.2), half - 1.2), &px, &py);
+          // Two draws in separate statements: the evaluation order of function arguments is
+          // unspecified (GCC draws right to left on x86-64, left to right on aarch64). This is
+          // the order the x86-64 build always had.
+          const double offset = random.uniform_real(-(half - 1.2), half - 1.2);
+          const double distance = random.uniform_real(margin, block_ - margin);
+          place(distance, offset, &px, &py);
           paint_disc(px, py);
         }
         const std::uint32_t patches = 1 + random.uniform_below(3);
         for (std::uint32_t k = 0; k < patches; ++k) {
           double px = 0.0;
           double py = 0.0;
-          place(random.uniform_real(margin, block_ - margin),
-                random.uniform_real(-(half - 1.5), half - 1.5), &px, &py);
+          const double offset = random.uniform_real(-(half - 1.5), half - 1.5);
+          const double distance = random.uniform_real(margin, block_ - margin);
+          place(distance, offset, &px, &py);
           const double s1 = random.uniform_real(0.4, 1.5);
           const double s2 = random.uniform_real(0.4, 1.5);
           const int shade = random.bernoulli(0.5) ? -18 : 16;

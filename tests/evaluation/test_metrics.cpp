@@ -46,3 +46,32 @@ TEST(PrecisionRecall, NothingVerified) {
   EXPECT_DOUBLE_EQ(summary.recall_at_precision_1, 0.0);
   EXPECT_DOUBLE_EQ(summary.auc, 0.0);
 }
+
+namespace lcv {
+namespace {
+
+TEST(TrajectoryError, AlignmentRemovesARigidMotionOnly) {
+  std::vector<Eigen::Vector2d> truth;
+  std::vector<Eigen::Vector2d> moved;
+  std::vector<Eigen::Vector2d> noisy;
+  const double angle = 0.3;
+  const Eigen::Matrix2d rotation =
+      (Eigen::Matrix2d() << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle))
+          .finished();
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector2d p(i * 1.0, 0.02 * i * i);
+    truth.push_back(p);
+    moved.push_back(rotation * p + Eigen::Vector2d(5.0, -3.0));
+    noisy.push_back(p + Eigen::Vector2d(i % 2 == 0 ? 0.5 : -0.5, 0.0));
+  }
+  // A rigidly moved copy: no error after alignment, a large one without.
+  EXPECT_NEAR(trajectory_rms_error(truth, moved, true), 0.0, 1e-9);
+  EXPECT_GT(trajectory_rms_error(truth, moved, false), 5.0);
+  // Zero-mean noise of 0.5 m: alignment cannot remove it (and barely changes it).
+  EXPECT_NEAR(trajectory_rms_error(truth, noisy, false), 0.5, 1e-12);
+  EXPECT_NEAR(trajectory_rms_error(truth, noisy, true), 0.5, 0.01);
+  EXPECT_EQ(trajectory_rms_error({}, {}, true), 0.0);
+}
+
+}  // namespace
+}  // namespace lcv

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -67,6 +69,33 @@ TEST(CampusRoute, DeterministicWithLoops) {
   // Several loops: a good share of the frames revisit a place, but not all.
   EXPECT_GT(with_partner, 1000U);
   EXPECT_LT(with_partner, 5000U);
+}
+
+TEST(CampusRoute, RoundedCornersKeepTheStreetsAndTurnSmoothly) {
+  for (const std::size_t frames : {20U, 260U, 3000U}) {
+    lcv::CampusRouteOptions options;
+    options.frames = frames;
+    options.metres_per_frame = 0.4;
+    options.corner_radius_m = 10.0;
+    options.blocks_x = 2;
+    options.blocks_y = 2;
+    const lcv::Route route = lcv::campus_route(options);
+    ASSERT_EQ(route.poses.size(), frames);      // also without a corner (20 frames: one street)
+    const double max_turn = 0.4 / 10.0 + 1e-9;  // rad per frame on a 10 m arc
+    for (std::size_t f = 1; f < frames; ++f) {
+      const lcv::SE2& a = route.poses[f - 1];
+      const lcv::SE2& b = route.poses[f];
+      const double step = (b.translation() - a.translation()).norm();
+      EXPECT_LE(step, 0.4 + 1e-9) << f;
+      EXPECT_GE(step, 0.4 * 0.99) << f;  // a chord of a 10 m arc is barely shorter
+      EXPECT_LE(std::fabs(lcv::SE2::normalize_angle(b.angle() - a.angle())), max_turn) << f;
+      // On a street centre line (x or y a multiple of 60 m) or on a corner arc within 10 m of
+      // an intersection.
+      const double dx = std::fabs(std::remainder(b.translation().x(), 60.0));
+      const double dy = std::fabs(std::remainder(b.translation().y(), 60.0));
+      EXPECT_TRUE(std::min(dx, dy) < 1e-6 || std::max(dx, dy) <= 10.0 + 1e-6) << f;
+    }
+  }
 }
 
 TEST(ConstraintSimulator, CandidatesOracleAndOdometryBehaveAsDocumented) {

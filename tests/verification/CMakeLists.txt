@@ -4,6 +4,7 @@
 lcv_add_test(lcv_test_verification
   SOURCES
     test_fundamental_ransac.cpp
+    test_loop_pose.cpp
     test_pair_verifier.cpp
     test_euroc_loop_pairs.cpp
     test_rtabmap_samples.cpp

@@ -1,6 +1,7 @@
 #include "lcv/evaluation/metrics.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 
 namespace lcv {
@@ -86,6 +87,41 @@ PrecisionRecallSummary precision_recall(const std::vector<VerifiedPair>& verifie
   summary.recall_at_precision_1 = recall_at_precision(summary.curve, 1.0);
   summary.recall_at_precision_095 = recall_at_precision(summary.curve, 0.95);
   return summary;
+}
+
+double trajectory_rms_error(const std::vector<Eigen::Vector2d>& truth,
+                            const std::vector<Eigen::Vector2d>& estimate, bool align) {
+  const std::size_t n = std::min(truth.size(), estimate.size());
+  if (n == 0) {
+    return 0.0;
+  }
+  Eigen::Vector2d truth_mean = Eigen::Vector2d::Zero();
+  Eigen::Vector2d estimate_mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d rotation = Eigen::Matrix2d::Identity();
+  if (align) {
+    for (std::size_t i = 0; i < n; ++i) {
+      truth_mean += truth[i];
+      estimate_mean += estimate[i];
+    }
+    truth_mean /= static_cast<double>(n);
+    estimate_mean /= static_cast<double>(n);
+    // The angle maximising sum g_i . R e_i (centred): atan2 of the cross-covariance terms.
+    double cosine = 0.0;
+    double sine = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d e = estimate[i] - estimate_mean;
+      const Eigen::Vector2d g = truth[i] - truth_mean;
+      cosine += e.x() * g.x() + e.y() * g.y();
+      sine += e.x() * g.y() - e.y() * g.x();
+    }
+    const double angle = std::atan2(sine, cosine);
+    rotation << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  }
+  double squared = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    squared += (rotation * (estimate[i] - estimate_mean) + truth_mean - truth[i]).squaredNorm();
+  }
+  return std::sqrt(squared / static_cast<double>(n));
 }
 
 }  // namespace lcv

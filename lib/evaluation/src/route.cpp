@@ -192,7 +192,8 @@ struct PathPiece {
 Route campus_route_smooth(const CampusRouteOptions& options) {
   // The same street sequence as the grid route, long enough for the shorter smooth path.
   CampusRouteOptions longer = options;
-  longer.frames = options.frames + options.frames / 4 + 64;
+  longer.frames = options.frames + options.frames / 4 + 64 +
+                  static_cast<std::size_t>(2.0 * options.block_metres / options.metres_per_frame);
   std::vector<Eigen::Vector2d> vertices;
   campus_route_grid(longer, &vertices);
   const double r = std::min(options.corner_radius_m, options.block_metres / 2.0);
@@ -232,6 +233,19 @@ Route campus_route_smooth(const CampusRouteOptions& options) {
     arc.length = r * M_PI / 2.0;
     pieces.push_back(arc);
     cursor = vertices[i] + r * d_out;
+  }
+  // The last stretch: from the last corner on, along the last street (the first one, heading
+  // east, when no intersection was reached), long enough for every remaining frame.
+  {
+    PathPiece line;
+    line.start = cursor;
+    line.direction =
+        vertices.size() >= 2
+            ? Eigen::Vector2d((vertices.back() - vertices[vertices.size() - 2]).normalized())
+            : Eigen::Vector2d::UnitX();
+    line.length =
+        static_cast<double>(options.frames) * options.metres_per_frame + options.block_metres;
+    pieces.push_back(line);
   }
   Route route;
   route.name = "campus";

@@ -105,8 +105,49 @@ bool MainMap::add_loop(std::uint32_t query, std::uint32_t match) noexcept {
   }
   loop_edges_[loops_] = edge;
   loop_kept_[loops_] = true;
-  loop_geometry_[loops_] =
-      LoopGeometry{offset_query.translation(), offset_match.translation(), sigma};
+  LoopGeometry geometry;
+  geometry.query_offset = offset_query.translation();
+  geometry.match_offset = offset_match.translation();
+  geometry.sigma = sigma;
+  loop_geometry_[loops_] = geometry;
+  ++loops_;
+  return true;
+}
+
+bool MainMap::add_loop_pose(std::uint32_t query, std::uint32_t match, const SE2& match_in_query,
+                            double sigma_m, double sigma_rad) noexcept {
+  if (query >= frames_ || match >= frames_ || loops_ >= options_.max_loops || !(sigma_m > 0.0) ||
+      !(sigma_rad > 0.0)) {
+    ++dropped_loops_;
+    return false;
+  }
+  const std::size_t query_node = query / options_.window;
+  const std::size_t match_node = match / options_.window;
+  if (query_node == match_node) {
+    ++dropped_loops_;
+    return false;
+  }
+  const SE2 offset_query = node_odometry_[query_node].between(frame_odometry_[query]);
+  const SE2 offset_match = node_odometry_[match_node].between(frame_odometry_[match]);
+  const SE2 measurement = offset_query.compose(match_in_query).compose(offset_match.inverse());
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  information(0, 0) = information(1, 1) = 1.0 / (sigma_m * sigma_m);
+  information(2, 2) = 1.0 / (sigma_rad * sigma_rad);
+  const std::size_t edge = graph_.edge_count();
+  const Status added = graph_.add_edge(static_cast<pose_graph::NodeIndex>(query_node),
+                                       static_cast<pose_graph::NodeIndex>(match_node), measurement,
+                                       information, pose_graph::EdgeKind::kLoop);
+  if (!added.ok()) {
+    ++dropped_loops_;
+    return false;
+  }
+  loop_edges_[loops_] = edge;
+  loop_kept_[loops_] = true;
+  LoopGeometry geometry;
+  geometry.metric = true;
+  geometry.measurement = measurement;
+  geometry.information = information;
+  loop_geometry_[loops_] = geometry;
   ++loops_;
   return true;
 }
@@ -149,10 +190,18 @@ Status MainMap::solve(pose_graph::Summary* summary) {
   kept_loops_ = 0;
   for (std::size_t loop = 0; loop < loops_; ++loop) {
     const pose_graph::Edge<SE2>& edge = graph_.edge(loop_edges_[loop]);
-    Eigen::Vector2d error;
-    pose_graph::position_error(graph_.estimate(edge.from), graph_.estimate(edge.to), edge.position,
-                               &error, nullptr, nullptr);
-    const double chi2 = error.dot(edge.information.topLeftCorner<2, 2>() * error);
+    double chi2 = 0.0;
+    if (loop_geometry_[loop].metric) {
+      SE2::Tangent error;
+      pose_graph::relative_pose_error(graph_.estimate(edge.from), graph_.estimate(edge.to),
+                                      edge.measurement, &error, nullptr, nullptr);
+      chi2 = error.dot(edge.information * error);
+    } else {
+      Eigen::Vector2d error;
+      pose_graph::position_error(graph_.estimate(edge.from), graph_.estimate(edge.to),
+                                 edge.position, &error, nullptr, nullptr);
+      chi2 = error.dot(edge.information.topLeftCorner<2, 2>() * error);
+    }
     const double weight =
         pose_graph::evaluate_kernel(options_.kernel, options_.kernel_width, chi2).weight;
     loop_kept_[loop] = weight >= 0.5;
@@ -165,6 +214,12 @@ void MainMap::set_loop_measurement(std::size_t loop, bool enabled) noexcept {
   const std::size_t index = loop_edges_[loop];
   const pose_graph::Edge<SE2>& edge = graph_.edge(index);
   const LoopGeometry& geometry = loop_geometry_[loop];
+  if (geometry.metric) {
+    graph_.set_edge_measurement(
+        index, geometry.measurement,
+        enabled ? geometry.information : Eigen::Matrix3d(Eigen::Matrix3d::Zero()));
+    return;
+  }
   const double relative_angle =
       graph_.estimate(edge.to).angle() - graph_.estimate(edge.from).angle();
   const Eigen::Vector2d position =

@@ -212,6 +212,21 @@ FrameFeatures StereoOdometry::left_features() const noexcept {
   return frames_[current_] && has_previous_ ? frames_[current_]->left.view() : FrameFeatures{};
 }
 
+std::uint32_t StereoOdometry::left_points(Eigen::Vector3f* points,
+                                          std::uint32_t capacity) const noexcept {
+  if (!frames_[current_] || !has_previous_) {
+    return 0;
+  }
+  const Frame& frame = *frames_[current_];
+  const std::uint32_t count = std::min(frame.left.count(), capacity);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::uint32_t i = 0; i < count; ++i) {
+    points[i] =
+        frame.right_x[i] >= 0.0F ? frame.points[i].cast<float>() : Eigen::Vector3f(nan, nan, nan);
+  }
+  return count;
+}
+
 const StereoMatch* StereoOdometry::stereo_matches() const noexcept {
   return frames_[current_] ? frames_[current_]->stereo.get() : nullptr;
 }

@@ -108,6 +108,20 @@ Status Pipeline::init(const PipelineOptions& options) {
   config.verifier.max_features =
       std::min(config.verifier.max_features, config.odometry.features.max_features);
   LCV_RETURN_IF_ERROR(verifier_.init(&frame_store_, config.verifier));
+  const std::size_t point_count =
+      config.frame_store_capacity * std::size_t{config.odometry.features.max_features};
+  points_.reset(new (std::nothrow) Eigen::Vector3f[point_count]);
+  map_candidates_.reset(new (std::nothrow)
+                            std::uint32_t[config.sampler_options.pairs_per_frame +
+                                          config.sampler_options.candidates_per_frame]);
+  if (!points_ || !map_candidates_) {
+    return Status::error(StatusCode::kCapacityExceeded, "pipeline: out of memory at init");
+  }
+  LoopPoseOptions loop_pose = config.loop_pose;
+  loop_pose.focal = camera_.focal;
+  loop_pose.center_x = camera_.center_x;
+  loop_pose.center_y = camera_.center_y;
+  LCV_RETURN_IF_ERROR(loop_pose_.init(loop_pose));
 
   // Guided sampling (its clock is ours) and the main map.
   GuidedSamplerOptions sampler_options = config.sampler_options;
@@ -170,6 +184,9 @@ void Pipeline::place_recognition(std::uint32_t frame, RetrievalCandidate* candid
   statistics_.database_evicted += database_.evicted_frames() - evicted_before;
   const std::uint64_t overwritten_before = frame_store_.overwritten_count();
   frame_store_.store(frame, features).ignore();  // same: increasing frames, bounded features
+  const std::size_t max_features = options_.config.odometry.features.max_features;
+  odometry_.left_points(points_.get() + (frame % frame_store_.capacity()) * max_features,
+                        static_cast<std::uint32_t>(max_features));
   statistics_.frame_store_overwritten += frame_store_.overwritten_count() - overwritten_before;
 }
 
@@ -258,30 +275,7 @@ Status Pipeline::process(const RawFrame& raw, FrameResult* result) noexcept {
 
   // 6. Map: the odometry pose and the matched loops.
   map_.add_frame(pose_, travelled_m_);
-  for (std::size_t n = 0; n < report.verification_count; ++n) {
-    const VerificationRecord& record = report.verifications[n];
-    if (!record.matched) {
-      continue;
-    }
-    ++out.matched;
-    ++statistics_.loops_verified;
-    if (loop_count_ >= loop_capacity_) {
-      ++statistics_.loops_dropped;
-      continue;
-    }
-    LoopRecord& loop = loops_[loop_count_++];
-    loop = LoopRecord{record.query, record.match, record.inliers, frame, LoopRecord::kNotInMap};
-    // Matched, but the map wants at least map.min_inliers.
-    if (record.inliers >= options_.config.map_min_inliers) {
-      const std::size_t index = map_.loop_count();
-      if (map_.add_loop(record.query, record.match)) {
-        loop.map_index = static_cast<std::uint32_t>(index);
-        ++statistics_.loops;
-      } else {
-        ++statistics_.loops_dropped;
-      }
-    }
-  }
+  add_loops_to_map(report, frame, &out);
   lap(PipelineStage::kMap);
 
   ++frames_;
@@ -289,6 +283,75 @@ Status Pipeline::process(const RawFrame& raw, FrameResult* result) noexcept {
   timing_.record(stage_index(PipelineStage::kFrame), now_us() - frame_start,
                  allocations_now() - frame_allocations);
   return Status();
+}
+
+void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
+                                FrameResult* out) noexcept {
+  const PipelineConfig& config = options_.config;
+  std::uint32_t candidates = 0;
+  for (std::size_t n = 0; n < report.verification_count; ++n) {
+    const VerificationRecord& record = report.verifications[n];
+    if (!record.matched) {
+      continue;
+    }
+    ++out->matched;
+    ++statistics_.loops_verified;
+    if (loop_count_ >= loop_capacity_) {
+      ++statistics_.loops_dropped;
+      continue;
+    }
+    loops_[loop_count_] = LoopRecord{
+        record.query, record.match, record.inliers, frame, LoopRecord::kNotInMap, 0, false, SE2()};
+    if (record.inliers >= config.map_min_inliers) {
+      map_candidates_[candidates++] = static_cast<std::uint32_t>(loop_count_);
+    }
+    ++loop_count_;
+  }
+  // The strongest first (insertion sort of at most K entries; ties: verification order).
+  for (std::uint32_t a = 1; a < candidates; ++a) {
+    const std::uint32_t moving = map_candidates_[a];
+    std::uint32_t b = a;
+    while (b > 0 && loops_[map_candidates_[b - 1]].inliers < loops_[moving].inliers) {
+      map_candidates_[b] = map_candidates_[b - 1];
+      --b;
+    }
+    map_candidates_[b] = moving;
+  }
+  const std::size_t max_features = config.odometry.features.max_features;
+  for (std::uint32_t c = 0; c < candidates; ++c) {
+    LoopRecord& loop = loops_[map_candidates_[c]];
+    const std::size_t map_index = map_.loop_count();
+    bool added = false;
+    if (!config.metric_loops) {
+      added = map_.add_loop(loop.query, loop.match);
+    } else if (c < config.loop_poses_per_frame && frame_store_.contains(loop.query) &&
+               frame_store_.contains(loop.match)) {
+      const Eigen::Vector3f* query_points =
+          points_.get() + (loop.query % frame_store_.capacity()) * max_features;
+      const Eigen::Vector3f* match_points =
+          points_.get() + (loop.match % frame_store_.capacity()) * max_features;
+      const LoopPose pose = loop_pose_.estimate(
+          frame_store_.find(loop.query), query_points, frame_store_.find(loop.match), match_points,
+          std::uint64_t{loop.query} * 0x9E3779B97F4A7C15ULL + loop.match);
+      ++statistics_.loop_poses_estimated;
+      loop.pose_inliers = pose.inliers;
+      if (pose.valid) {
+        RigidMotion motion;
+        motion.rotation = pose.rotation;
+        motion.translation = pose.translation;
+        loop.has_pose = true;
+        loop.match_in_query = planar_motion(motion);
+        added = map_.add_loop_pose(loop.query, loop.match, loop.match_in_query,
+                                   config.metric_loop_sigma_m, config.metric_loop_sigma_rad);
+      } else {
+        ++statistics_.loop_poses_failed;
+      }
+    }
+    if (added) {
+      loop.map_index = static_cast<std::uint32_t>(map_index);
+      ++statistics_.loops;
+    }
+  }
 }
 
 Status Pipeline::solve_map(pose_graph::Summary* summary) {
@@ -320,7 +383,9 @@ Pipeline::MemoryUse Pipeline::memory_use() const noexcept {
   use.rectification =
       rectify_ ? rectifier_.left_table().storage_bytes() + rectifier_.right_table().storage_bytes()
                : 0U;
-  use.frame_store = frame_store_.storage_bytes();
+  use.frame_store = frame_store_.storage_bytes() +
+                    frame_store_.capacity() * options_.config.odometry.features.max_features *
+                        sizeof(Eigen::Vector3f);
   use.vocabulary = vocabulary_.memory_bytes();
   use.database = database_.memory_bytes();
   use.sampler = sampler_.storage_bytes();

@@ -121,6 +121,21 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                    "DCS Phi of the loop edges");
   schema->add_integer<std::uint32_t>("map.min_inliers", &c.map_min_inliers, d.map_min_inliers, 0,
                                      100000, "inliers a verified loop needs to enter the map");
+  schema->add_bool("map.metric_loops", &c.metric_loops, d.metric_loops,
+                   "loops as metric relative poses from the stereo points (else position-only)");
+  schema->add_integer<std::uint32_t>("map.loop_poses_per_frame", &c.loop_poses_per_frame,
+                                     d.loop_poses_per_frame, 0, 1000,
+                                     "loop poses estimated per frame at most");
+  schema->add_real("map.metric_loop_sigma_m", &c.metric_loop_sigma_m, d.metric_loop_sigma_m, 1e-3,
+                   100.0, "translation sigma of a metric loop (m)");
+  schema->add_real("map.metric_loop_sigma_rad", &c.metric_loop_sigma_rad, d.metric_loop_sigma_rad,
+                   1e-4, 3.0, "rotation sigma of a metric loop (rad)");
+  schema->add_integer<std::uint32_t>("map.loop_pose_min_inliers", &c.loop_pose.min_inliers,
+                                     d.loop_pose.min_inliers, 3, 10000,
+                                     "3D inliers a loop pose needs");
+  schema->add_integer<std::uint32_t>("map.loop_pose_iterations", &c.loop_pose.iterations,
+                                     d.loop_pose.iterations, 1, 100000,
+                                     "RANSAC samples of a loop pose (fixed)");
   schema->add_integer<std::size_t>("map.solve_stages", &c.map.solve_stages, d.map.solve_stages, 1,
                                    10000, "stages in which a map solve brings the loops in");
   schema->add_integer("map.max_iterations", &c.map.max_iterations, d.map.max_iterations, 1, 1000,
@@ -168,6 +183,7 @@ Status PipelineConfig::finalise() {
   }
   sampler_options = *parsed;
   database.max_entries_per_frame = odometry.features.max_features;
+  loop_pose.max_features = odometry.features.max_features;
   map.window = sampler_options.window;
   map.noise = sampler_options.hypotheses;
   return Status();

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iomanip>
 #include <memory>
 #include <vector>
 
@@ -73,7 +74,8 @@ TEST(SimCamera, SameOptionsGiveBitIdenticalFrames) {
     EXPECT_TRUE(first.release(a).ok());
     EXPECT_TRUE(second.release(b).ok());
   }
-  // Printed, not asserted: equal on two machines means bit-identical frames across them.
+  // Printed (x86-64 and aarch64: d05ef7fc522449bb); FramesAreBitIdenticalAcrossPlatforms asserts
+  // a fixed checksum.
   std::printf("sim frames 0-11 checksum %016llx\n", static_cast<unsigned long long>(checksum));
   // A different world seed gives a different image.
   SimOptions other = small_options();
@@ -86,6 +88,90 @@ TEST(SimCamera, SameOptionsGiveBitIdenticalFrames) {
   ASSERT_TRUE(first.acquire(&a, 100).ok());
   ASSERT_TRUE(third.acquire(&c, 100).ok());
   EXPECT_NE(std::memcmp(a.raw.data, c.raw.data, a.raw.bytes), 0);
+}
+
+// FNV-1a, 64 bit.
+std::uint64_t fnv1a(const std::uint8_t* data, std::size_t bytes, std::uint64_t hash) {
+  for (std::size_t i = 0; i < bytes; ++i) {
+    hash = (hash ^ data[i]) * 1099511628211ULL;
+  }
+  return hash;
+}
+
+// The same bytes on every platform: a fixed checksum of frames of the firmware demo's drive (the
+// demo route on the default 4 x 3 grid, corner_radius_m = 10 as lcv_firmware_demo sets it, seed 1)
+// with 4 moving occluders, at 160 x 120, grey (the packed interleaved frames) and RGGB (the
+// rendered mosaics). The frames: the first four, eight on the first circular-arc corner (headings
+// off the axes: the renderer's sine and cosine), four later ones. x86-64 Release, x86-64 ASan +
+// UBSan (Debug) and aarch64 (qemu) must all give kExpected; a different value means the frames
+// differ from those of every other platform (docs/simulator.md, determinism).
+TEST(SimCamera, FramesAreBitIdenticalAcrossPlatforms) {
+  constexpr std::uint64_t kExpected = 0x8fc67880435be400ULL;
+  SimOptions options;  // demo drive: 3000 frames x 0.4 m
+  options.route.corner_radius_m = 10.0;
+  options.world.occluders = 4;
+  SimCamera camera(options);
+  CameraOptions camera_options;
+  camera_options.width = 160;
+  camera_options.height = 120;
+  camera_options.buffer_count = 2;
+  ASSERT_TRUE(camera.open(camera_options).ok());
+  ASSERT_EQ(camera.route().poses.size(), 3000U);
+  const std::uint64_t frames[] = {0,   1,   2,   3,   576, 580,  585,  590,
+                                  595, 600, 605, 610, 720, 1200, 2400, 2999};
+  StereoRenderOptions bayer = camera.render_options();
+  bayer.bayer = BayerPattern::kRggb;
+  std::uint64_t checksum = 1469598103934665603ULL;
+  int off_axis = 0;
+  for (const std::uint64_t index : frames) {
+    const SE2& pose = camera.route().poses[index];
+    const double quarter_turns = pose.angle() / (M_PI / 2.0);
+    off_axis += std::fabs(quarter_turns - std::round(quarter_turns)) > 0.01 ? 1 : 0;
+    camera.seek(index);
+    CameraFrame frame;
+    ASSERT_TRUE(camera.acquire(&frame, 0).ok());
+    checksum = fnv1a(frame.raw.data, frame.raw.bytes, checksum);
+    ASSERT_TRUE(camera.release(frame).ok());
+    cv::Mat left;
+    cv::Mat right;
+    ASSERT_TRUE(render_stereo_pair(camera.world(), bayer, pose, index, &left, &right).ok());
+    ASSERT_TRUE(left.isContinuous() && right.isContinuous());
+    checksum = fnv1a(left.data, left.total(), checksum);
+    checksum = fnv1a(right.data, right.total(), checksum);
+  }
+  EXPECT_GE(off_axis, 6) << "the chosen frames no longer lie on a corner arc";
+  EXPECT_EQ(checksum, kExpected) << std::hex << "frames checksum 0x" << checksum;
+}
+
+TEST(SimRenderer, OwnSineAndCosineMatchTheTrueValues) {
+  const SinCos zero = sim_sin_cos(0.0);
+  EXPECT_EQ(zero.sin, 0.0);
+  EXPECT_EQ(zero.cos, 1.0);
+  double worst = 0.0;
+  double worst_angle = 0.0;
+  auto check = [&](double angle) {
+    const SinCos value = sim_sin_cos(angle);
+    const double error =
+        std::max(std::fabs(value.sin - std::sin(angle)), std::fabs(value.cos - std::cos(angle)));
+    if (error > worst) {
+      worst = error;
+      worst_angle = angle;
+    }
+  };
+  for (int k = -200000; k <= 200000; ++k) {
+    check(static_cast<double>(k) / 63661.0);  // one division: nothing to contract into an FMA
+  }
+  for (const double angle :
+       {M_PI / 2.0, -M_PI / 2.0, M_PI, -M_PI, 0.785398, 100.0, -31415.9, 1e5}) {
+    check(angle);
+  }
+  const SinCos at_worst = sim_sin_cos(worst_angle);
+  EXPECT_LT(worst, 4e-16) << std::setprecision(17) << "at angle " << worst_angle << ": sin "
+                          << at_worst.sin << " (libm " << std::sin(worst_angle) << "), cos "
+                          << at_worst.cos << " (libm " << std::cos(worst_angle) << ")";
+  EXPECT_TRUE(std::isnan(sim_sin_cos(INFINITY).sin));
+  EXPECT_TRUE(std::isnan(sim_sin_cos(NAN).cos));
+  EXPECT_TRUE(std::isnan(sim_sin_cos(1e10).sin));
 }
 
 TEST(SimCamera, FramesCarryGroundTruthAndTimestamps) {

@@ -30,9 +30,10 @@
 //   defaults; ground map: 1 byte per ground texel, 10.8 MB for the default 4 x 3 grid).
 // - StereoRenderer::render() never allocates; cost O(columns * cells crossed + pixels), measured by
 //   lcv_bench_sim (docs/simulator.md).
-// - Deterministic: same options, seed, pose and frame index give bit-identical images on one
-//   platform (float arithmetic compiled with -ffp-contract=off, integer textures and noise). x86-64
-//   and aarch64 images still differ slightly (docs/simulator.md, limitations).
+// - Deterministic: same options, seed, pose and frame index give bit-identical images on every
+//   platform: x86-64 and aarch64 give the same bytes (test). Float arithmetic compiled with
+//   -ffp-contract=off, no libm transcendental on the frame path (sim_sin_cos), integer textures
+//   and noise, every random draw in its own statement (docs/simulator.md, determinism).
 // - Errors (kInvalidArgument) name the option that is out of range.
 #pragma once
 
@@ -94,6 +95,19 @@ struct Facade {
   double width = 0.0;
   double height = 0.0;
 };
+
+/// Sine and cosine of one angle.
+struct SinCos {
+  double sin = 0.0;
+  double cos = 1.0;
+};
+
+/// The renderer's own sine and cosine (the camera heading): Cody-Waite reduction to
+/// [-pi/4, pi/4] with a 3-part pi/2 and the fdlibm kernel polynomials, a fixed sequence of IEEE
+/// double operations compiled without FMA contraction, so every platform gets the same bits
+/// whatever its libm. Within 2e-16 of the true values for |angle| <= 1e5 (headings lie in
+/// [-pi, pi)); NaN for non-finite angles and |angle| > 1e9. O(1), no allocation.
+[[nodiscard]] SinCos sim_sin_cos(double angle) noexcept;
 
 /// Result of one ray.
 struct RayHit {

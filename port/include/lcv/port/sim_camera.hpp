@@ -18,7 +18,8 @@
 //   (lcv_bench_sim, docs/simulator.md); timeout_ms is not used (rendering never waits).
 // - acquire(): kNotFound after the last route pose; kFailedPrecondition when not open or when
 //   every buffer is held. release(): kInvalidArgument for a frame not held from this camera.
-// - Deterministic: same SimOptions and CameraOptions give bit-identical frames.
+// - Deterministic: same SimOptions and CameraOptions give bit-identical frames, on x86-64 and
+//   aarch64 alike (a fixed-checksum test; docs/simulator.md, determinism across platforms).
 // - The camera model (camera_model()) is the ideal rectified pair the pipeline must be configured
 //   with (StereoCameraModel of lib/odometry has the same fields).
 #pragma once

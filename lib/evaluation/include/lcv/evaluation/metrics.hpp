@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 namespace lcv {
 
 struct VerifiedPair {
@@ -50,5 +52,13 @@ struct PrecisionRecallSummary {
 
 /// The largest recall among points with matched > 0 and precision >= p; 0 when there is none.
 [[nodiscard]] double recall_at_precision(const std::vector<PrecisionRecallPoint>& curve, double p);
+
+/// RMS position error of `estimate` against `truth` (paired by index; the shorter length counts).
+/// With `align`, after the planar rigid motion that best aligns the estimate with the truth
+/// (B. K. P. Horn, "Closed-form solution of absolute orientation using unit quaternions", JOSA A
+/// 1987, in the plane) — the absolute trajectory error of J. Sturm et al., IROS 2012, section
+/// VI-A, as `evo_ape --align` computes it. Without: the plain RMS (both in the same frame).
+[[nodiscard]] double trajectory_rms_error(const std::vector<Eigen::Vector2d>& truth,
+                                          const std::vector<Eigen::Vector2d>& estimate, bool align);
 
 }  // namespace lcv

@@ -65,6 +65,12 @@ class MainMap {
   /// A verified-matched loop between two frames already added. Returns false when it was dropped
   /// (capacity, unknown frame).
   bool add_loop(std::uint32_t query, std::uint32_t match) noexcept;
+  /// A verified loop with a metric relative pose: `match_in_query` is the pose of frame `match`
+  /// in the frame of `query` (e.g. from the two frames' stereo points), sigmas of its
+  /// translation (m) and rotation (rad). A full relative-pose edge between the two window nodes,
+  /// X_a^-1 X_b = d_query * match_in_query * d_match^-1, with the robust kernel. Same rules.
+  bool add_loop_pose(std::uint32_t query, std::uint32_t match, const SE2& match_in_query,
+                     double sigma_m, double sigma_rad) noexcept;
 
   /// Optimises the graph (allocates: see the contract). `summary` may be null.
   Status solve(pose_graph::Summary* summary);
@@ -92,6 +98,9 @@ class MainMap {
     Eigen::Vector2d query_offset = Eigen::Vector2d::Zero();  // t(d_i): frame i from its node
     Eigen::Vector2d match_offset = Eigen::Vector2d::Zero();  // t(d_j)
     double sigma = 1.0;
+    bool metric = false;  // a relative-pose edge (add_loop_pose)
+    SE2 measurement;      // of a metric loop
+    Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
   };
   std::unique_ptr<LoopGeometry[]> loop_geometry_;
   void set_loop_measurement(std::size_t loop, bool enabled) noexcept;

@@ -171,6 +171,10 @@ class StereoOdometry {
   /// reset() and after a frame whose images were rejected (kInvalidImage).
   [[nodiscard]] FrameFeatures left_features() const noexcept;
 
+  /// The stereo points (left camera frame, metres) of left_features(): writes min(count,
+  /// capacity) points, NaN where a feature has no stereo match. Returns the count written.
+  std::uint32_t left_points(Eigen::Vector3f* points, std::uint32_t capacity) const noexcept;
+
   /// Stereo matches of the last processed frame.
   [[nodiscard]] const StereoMatch* stereo_matches() const noexcept;
   [[nodiscard]] std::uint32_t stereo_match_count() const noexcept;

@@ -20,8 +20,10 @@
 //   5. sampling: GuidedSampler::step with u_t, the candidates and the PairVerifier: exactly K
 //      verifications (stage "verification"), the engine's own work ("sampling") and the hypothesis
 //      built every W frames ("hypotheses") are timed separately.
-//   6. map: the odometry pose and every verified-matched loop with at least map.min_inliers
-//      inliers go into the MainMap (append only).
+//   6. map: the odometry pose goes into the MainMap (append only), and the verified-matched loops
+//      with at least map.min_inliers inliers: with metric loops (default), the strongest
+//      loop_poses_per_frame of them get a relative pose from both frames' stereo points
+//      (LoopPoseEstimator) and enter as relative-pose edges; otherwise as position-only edges.
 //      solve_map() optimises it on demand (not per frame: it re-analyses the pattern and
 //      allocates).
 //
@@ -98,6 +100,9 @@ struct LoopRecord {
   std::uint32_t inliers = 0;
   std::uint32_t frame = 0;              ///< frame at which it was verified
   std::uint32_t map_index = kNotInMap;  ///< its loop in the main map (below map.min_inliers: none)
+  std::uint32_t pose_inliers = 0;       ///< 3D inliers of its metric pose (0: none estimated)
+  bool has_pose = false;                ///< a valid metric pose was estimated
+  SE2 match_in_query;                   ///< that pose: frame `match` seen from frame `query`
 };
 
 /// What process() did with one frame.
@@ -123,7 +128,9 @@ struct PipelineStatistics {
   std::uint64_t frames_without_features = 0;
   std::uint64_t loops_verified = 0;  ///< verified-matched pairs (inliers >= TH)
   std::uint64_t loops = 0;           ///< of them given to the map (inliers >= map.min_inliers)
-  std::uint64_t loops_dropped = 0;   ///< beyond the loop log's or the map's capacity
+  std::uint64_t loop_poses_estimated = 0;
+  std::uint64_t loop_poses_failed = 0;  ///< too few 3D inliers: kept out of the map
+  std::uint64_t loops_dropped = 0;      ///< beyond the loop log's or the map's capacity
   std::uint64_t frame_store_overwritten = 0;
   std::uint64_t database_evicted = 0;
 };
@@ -186,7 +193,7 @@ class Pipeline {
   struct MemoryUse {
     std::size_t images = 0;
     std::size_t rectification = 0;
-    std::size_t frame_store = 0;
+    std::size_t frame_store = 0;  ///< features and stereo points
     std::size_t vocabulary = 0;
     std::size_t database = 0;
     std::size_t sampler = 0;
@@ -203,6 +210,7 @@ class Pipeline {
   [[nodiscard]] std::uint64_t allocations_now() const noexcept;
   void place_recognition(std::uint32_t frame, RetrievalCandidate* candidates,
                          std::uint32_t* count) noexcept;
+  void add_loops_to_map(const StepReport& report, std::uint32_t frame, FrameResult* out) noexcept;
 
   PipelineOptions options_;
   StereoDecoder decoder_;
@@ -219,6 +227,9 @@ class Pipeline {
   std::unique_ptr<QueryResult[]> query_results_;
   std::unique_ptr<RetrievalCandidate[]> candidates_;
   FrameStore frame_store_;
+  std::unique_ptr<Eigen::Vector3f[]> points_;  // stereo points per stored frame (same ring rule)
+  LoopPoseEstimator loop_pose_;
+  std::unique_ptr<std::uint32_t[]> map_candidates_;  // this frame's loops for the map
   PairVerifier verifier_;
   PoseGraphCycleSolver cycle_solver_;
   GuidedSampler sampler_;

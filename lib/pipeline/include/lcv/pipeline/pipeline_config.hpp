@@ -33,13 +33,15 @@
 #include "lcv/guided_sampling/sampler_config.hpp"
 #include "lcv/odometry/stereo_odometry.hpp"
 #include "lcv/place_recognition/database.hpp"
+#include "lcv/verification/loop_pose.hpp"
 #include "lcv/verification/pair_verifier.hpp"
 
 namespace lcv {
 
 struct PipelineConfig {
   // Camera (rectified model) and calibration files.
-  StereoCameraModel camera{640, 480, 400.0, 319.5, 239.5, 0.12};
+  // Defaults: a Bumblebee2 BB2-03S2 (640x480, 3.8 mm lens: about 500 px, 12 cm baseline).
+  StereoCameraModel camera{640, 480, 500.0, 319.5, 239.5, 0.12};
   std::string calibration_euroc_left;   ///< cam0 sensor.yaml (with calibration_euroc_right)
   std::string calibration_euroc_right;  ///< cam1 sensor.yaml
   std::string calibration_stereo;       ///< lcv stereo layout (lcv/capture/calibration.hpp)
@@ -47,8 +49,12 @@ struct PipelineConfig {
   std::string decoder_order = "left_first";
   std::string decoder_bayer = "none";
   StereoDecoderOptions decoder;  ///< filled by finalise()
-  // Features and odometry.
-  StereoOdometryOptions odometry;
+  // Features and odometry: a vehicle at 10 Hz moves up to 1 m per frame (36 km/h).
+  StereoOdometryOptions odometry = [] {
+    StereoOdometryOptions options;
+    options.max_translation = 1.0;
+    return options;
+  }();
   // Place recognition.
   std::string vocabulary;  ///< path of a .lcvvoc file
   DatabaseOptions database;
@@ -66,13 +72,22 @@ struct PipelineConfig {
   /// Verified-matched loops (inliers >= TH) enter the main map only with at least this many
   /// inliers: TH = 8 is the sampler's decision (the paper's), the map wants stronger evidence.
   std::uint32_t map_min_inliers = 30;
+  /// Metric loops: the relative pose of a loop from both frames' stereo points
+  /// (lcv/verification/loop_pose.hpp) becomes a full relative-pose edge; loops whose pose cannot
+  /// be estimated stay out of the map. Off: position-only "same place" edges (MainMap::add_loop).
+  bool metric_loops = true;
+  /// Loop poses estimated per frame at most (the strongest loops first): a fixed budget.
+  std::uint32_t loop_poses_per_frame = 2;
+  double metric_loop_sigma_m = 0.3;
+  double metric_loop_sigma_rad = 0.03;
+  LoopPoseOptions loop_pose;
   MainMapOptions map = [] {
     MainMapOptions options;
     options.solve_stages = 10;  // solve() replays the loops' arrival (main_map.hpp)
     return options;
   }();
   // Budgets per stage, milliseconds (0 = none), in PipelineStage order; the last is the frame.
-  std::array<double, 9> budget_ms = {2.0, 2.0, 12.0, 3.0, 1.0, 5.0, 2.0, 0.5, 25.0};
+  std::array<double, 9> budget_ms = {2.0, 2.0, 12.0, 3.0, 1.0, 5.0, 2.0, 2.0, 25.0};
 
   /// Parses the enumerations and derives the stage options; an error names the key.
   [[nodiscard]] Status finalise();

@@ -1,0 +1,148 @@
+// End to end on the simulated campus: the SimCamera (port/sim) renders a small campus with
+// look-alike facades along a route that closes loops, packed as Bumblebee2 raw frames; the
+// pipeline decodes, runs stereo VO, retrieval, guided sampling with K real verifications and the
+// main map. Asserts what the onboard system promises: loops found and verified, the map keeps
+// correct ones, the corrected trajectory is closer to the truth than the odometry, and nothing
+// allocates outside OpenCV's ORB.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "allocation_guard.hpp"
+#include "lcv/evaluation/metrics.hpp"
+#include "lcv/pipeline/pipeline.hpp"
+#include "lcv/port/sim_camera.hpp"
+
+namespace lcv {
+namespace {
+
+std::uint64_t tick_clock(void* context) {
+  return ++*static_cast<std::uint64_t*>(context);
+}
+
+std::uint64_t count_allocations(void* /*context*/) {
+  const test::AllocationCounts counts = test::allocation_counts_now();
+  return counts.allocations + counts.reallocations;
+}
+
+TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
+  // One 60 m block driven round 1.2 times (the route cannot turn back): every frame after the first
+  // lap has a true revisit; a quarter of the facades copy one of four look-alike textures.
+  port::SimOptions sim;
+  sim.route.blocks_x = 1;
+  sim.route.blocks_y = 1;
+  sim.route.block_metres = 60.0;
+  sim.route.corner_radius_m = 8.0;
+  sim.route.metres_per_frame = 0.4;
+  sim.route.frames = 700;
+  sim.bayer = BayerPattern::kNone;
+  port::SimCamera camera(sim);
+  port::CameraOptions camera_options;
+  ASSERT_TRUE(camera.open(camera_options).ok());
+
+  PipelineOptions options;
+  PipelineConfig& config = options.config;
+  ConfigSchema schema;
+  declare_pipeline_config(&schema, &config);
+  apply_config_defaults(schema);
+  const port::SimCameraModel model = camera.camera_model();
+  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
+                                    model.center_x, model.center_y, model.baseline};
+  config.decoder_bayer = "none";
+  config.vocabulary = LCV_DEFAULT_VOCABULARY;
+  config.frame_store_capacity = 1000;
+  config.database.max_frames = 1000;
+  config.sampler.values.constraint_capacity = 30000;
+  config.sampler.values.verified_history = 20000;
+  config.sampler.values.frame_capacity = 1000;
+  config.sampler.values.hypotheses.capacity = 100;
+  config.sampler.values.matched_log_capacity = 2048;
+  config.map.max_windows = 100;
+  config.map.max_loops = 3000;
+  ASSERT_TRUE(config.finalise().ok());
+  std::uint64_t ticks = 0;
+  options.clock = MicrosecondClock{tick_clock, &ticks};
+  options.allocations = AllocationCounter{count_allocations, nullptr};
+  Pipeline pipeline;
+  const Status initialised = pipeline.init(options);
+  ASSERT_TRUE(initialised.ok()) << initialised.message();
+
+  std::vector<Eigen::Vector2d> truth;
+  std::vector<GroundTruthPose> poses;
+  const std::size_t k = config.sampler_options.pairs_per_frame;
+  std::size_t frames_with_k = 0;
+  while (true) {
+    port::CameraFrame frame;
+    const Status acquired = camera.acquire(&frame, 100);
+    if (acquired.code() == StatusCode::kNotFound) {
+      break;
+    }
+    ASSERT_TRUE(acquired.ok()) << acquired.message();
+    FrameResult result;
+    const Status processed = pipeline.process(frame.raw, &result);
+    ASSERT_TRUE(processed.ok()) << processed.message();
+    ASSERT_TRUE(frame.raw.ground_truth.valid);
+    poses.push_back(frame.raw.ground_truth);
+    frames_with_k += result.verifications == k ? 1U : 0U;
+    ASSERT_TRUE(camera.release(frame).ok());
+  }
+  ASSERT_EQ(pipeline.frame_count(), sim.route.frames);
+  ASSERT_TRUE(pipeline.solve_map(nullptr).ok());
+
+  // The odometry works on the rendered images: few fallbacks, speed within 5 %.
+  EXPECT_LE(pipeline.statistics().odometry_failures, 5U);
+  const double travelled = pipeline.travelled(pipeline.frame_count() - 1);
+  const double true_travel = 0.4 * static_cast<double>(sim.route.frames - 1);
+  EXPECT_NEAR(travelled, true_travel, 0.05 * true_travel);
+
+  // Exactly K verifications once the first lap has given retrieval something to propose.
+  EXPECT_GE(frames_with_k, 100U);
+
+  // Loops verified; the map keeps them and they are correct (true positions within 10 m).
+  const auto distance = [&](std::uint32_t a, std::uint32_t b) {
+    return std::hypot(poses[a].x - poses[b].x, poses[a].y - poses[b].y);
+  };
+  std::size_t in_map = 0, kept = 0, kept_correct = 0, verified_correct = 0;
+  for (std::size_t l = 0; l < pipeline.loop_count(); ++l) {
+    const LoopRecord& loop = pipeline.loop(l);
+    const bool correct = distance(loop.query, loop.match) < 10.0;
+    verified_correct += correct ? 1U : 0U;
+    in_map += pipeline.loop_in_map(l) ? 1U : 0U;
+    if (pipeline.loop_kept(l)) {
+      ++kept;
+      kept_correct += correct ? 1U : 0U;
+    }
+  }
+  EXPECT_GE(verified_correct, 50U);
+  EXPECT_GE(kept, 15U);
+  EXPECT_GE(static_cast<double>(kept_correct), 0.95 * static_cast<double>(kept));
+  std::printf("loops verified %zu (%zu correct), in the map %zu, kept %zu (%zu correct)\n",
+              pipeline.loop_count(), verified_correct, in_map, kept, kept_correct);
+
+  // The corrected trajectory is closer to the truth than the odometry (ATE after alignment).
+  const SE2 origin_inverse = SE2(poses[0].x, poses[0].y, poses[0].yaw).inverse();
+  std::vector<Eigen::Vector2d> odometry, corrected;
+  for (std::uint32_t f = 0; f < pipeline.frame_count(); ++f) {
+    truth.push_back(
+        origin_inverse.compose(SE2(poses[f].x, poses[f].y, poses[f].yaw)).translation());
+    odometry.push_back(pipeline.odometry_pose(f).translation());
+    corrected.push_back(pipeline.corrected_pose(f).translation());
+  }
+  const double ate_odometry = trajectory_rms_error(truth, odometry, true);
+  const double ate_corrected = trajectory_rms_error(truth, corrected, true);
+  std::printf("ATE odometry %.3f m, corrected %.3f m\n", ate_odometry, ate_corrected);
+  EXPECT_LT(ate_corrected, ate_odometry);
+
+  // Nothing but the odometry stage (OpenCV's ORB) allocated.
+  const StageTimingTable& timing = pipeline.timing();
+  for (std::size_t s = 0; s < timing.stage_count(); ++s) {
+    const auto stage = static_cast<PipelineStage>(s);
+    if (stage != PipelineStage::kOdometry && stage != PipelineStage::kFrame) {
+      EXPECT_EQ(timing.allocations(s), 0U) << timing.name(s);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace lcv
