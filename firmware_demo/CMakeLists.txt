@@ -11,7 +11,31 @@ if(TARGET lcv_test_support)
   target_compile_definitions(lcv_firmware_demo PRIVATE LCV_COUNT_ALLOCATIONS)
 endif()
 install(TARGETS lcv_firmware_demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES config/campus.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/lcv)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
   add_subdirectory(tools)
+endif()
+
+# The demo end to end (through qemu-aarch64 in the cross build): the simulated campus, and the real
+# EuRoC excerpt by replay. Short runs: correctness, not timing (docs/timing_budget.md has those).
+if(LCV_BUILD_TESTS)
+  set(demo_check ${PROJECT_SOURCE_DIR}/tests/firmware_demo/check_demo.cmake)
+  add_test(NAME FirmwareDemo.SimulatedCampus
+           COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:lcv_firmware_demo>
+                   "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}" -DOUT=${CMAKE_BINARY_DIR}/demo_sim
+                   -DFRAMES=150 -DGROUND_TRUTH=ON
+                   "-DARGS=--source;sim;--config;${PROJECT_SOURCE_DIR}/firmware_demo/config/campus.yaml"
+                   -P ${demo_check}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set(euroc ${LCV_DATA_DIR}/images/euroc_micro)
+  if(EXISTS ${euroc}/cam0/data.csv)
+    add_test(NAME FirmwareDemo.ReplayEurocMicro
+             COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:lcv_firmware_demo>
+                     "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                     -DOUT=${CMAKE_BINARY_DIR}/demo_euroc -DFRAMES=95 -DGROUND_TRUTH=OFF
+                     "-DARGS=--source;replay:${euroc}" -P ${demo_check}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
+  set_tests_properties(FirmwareDemo.SimulatedCampus PROPERTIES TIMEOUT 1200)
 endif()

@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # The main job, as the README's first command gives it: installs the host dependencies, builds the
-# host preset (Release) and runs the most complete end-to-end program the project has so far:
-# lcv_eval — the guided-sampling engine verifying K = 5 pairs per frame on the built-in campus
-# route (6000 frames, constraint-level simulator), with hypotheses solved on the pose-graph solver
-# and the verified loops in the main map. Prints the summary; writes the JSON report and the plots
-# (precision-recall, trajectory, the paper's figures) into build/main/.
-# (When the firmware demo exists, this becomes the demo on the simulated campus.)
+# host preset (Release) and runs the onboard application on the simulated campus —
+# lcv_firmware_demo --source sim: 3000 stereo frames (640x480, Bumblebee2 raw format, 1200 m with
+# several loops and look-alike facades) through decode, stereo odometry, place recognition, guided
+# sampling with K = 5 real verifications per frame, hypotheses and the main map, against a 10 Hz
+# deadline. Prints the per-stage timing table and the loop/ATE figures; writes trajectories
+# (KITTI, TUM), the map (g2o), loops (CSV), plots (SVG) and report.json into build/demo/.
+# The constraint-level evaluation of the paper's strategies is toolchains/run_results.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 toolchains/install_deps.sh
 cmake --preset host
-cmake --build --preset host
-mkdir -p build/main
-build/host/bin/lcv_eval --frames 6000 --pairs-per-frame 5 --setting 11 --seed 1 \
-  --report build/main/report.json --out build/main
-echo "run_main: report in build/main/report.json, plots and CSV in build/main/"
+cmake --build --preset host --target lcv_firmware_demo
+build/host/bin/lcv_firmware_demo --source sim --config firmware_demo/config/campus.yaml \
+  --out build/demo
+echo "run_main: report in build/demo/report.json; trajectories, map.g2o, loops.csv and plots in build/demo/"

@@ -337,20 +337,21 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
                frame_ms.empty() ? 0.0 : *std::max_element(frame_ms.begin(), frame_ms.end()));
   std::fprintf(out, "  \"stages\": {\n");
   for (std::size_t s = 0; s < timing.stage_count(); ++s) {
-    std::fprintf(
-        out,
-        "    \"%s\": {\"count\": %llu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f, "
-        "\"mean\": %.3f, \"budget_ms\": %.3f, \"overruns\": %llu, \"allocations\": %llu}%s\n",
-        timing.name(s), static_cast<unsigned long long>(timing.count(s)),
-        timing.quantile_us(s, 0.5) / 1000.0, timing.quantile_us(s, 0.99) / 1000.0,
-        static_cast<double>(timing.max_us(s)) / 1000.0,
-        timing.count(s) > 0 ? static_cast<double>(timing.total_us(s)) / 1000.0 /
-                                  static_cast<double>(timing.count(s))
-                            : 0.0,
-        static_cast<double>(timing.budget_us(s)) / 1000.0,
-        static_cast<unsigned long long>(timing.overruns(s)),
-        static_cast<unsigned long long>(timing.allocations(s)),
-        s + 1 < timing.stage_count() ? "," : "");
+    std::fprintf(out,
+                 "    \"%s\": {\"count\": %llu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f, "
+                 "\"mean\": %.3f, \"budget_ms\": %.3f, \"overruns\": %llu, \"allocations\": %llu, "
+                 "\"max_allocations_per_frame\": %llu}%s\n",
+                 timing.name(s), static_cast<unsigned long long>(timing.count(s)),
+                 timing.quantile_us(s, 0.5) / 1000.0, timing.quantile_us(s, 0.99) / 1000.0,
+                 static_cast<double>(timing.max_us(s)) / 1000.0,
+                 timing.count(s) > 0 ? static_cast<double>(timing.total_us(s)) / 1000.0 /
+                                           static_cast<double>(timing.count(s))
+                                     : 0.0,
+                 static_cast<double>(timing.budget_us(s)) / 1000.0,
+                 static_cast<unsigned long long>(timing.overruns(s)),
+                 static_cast<unsigned long long>(timing.allocations(s)),
+                 static_cast<unsigned long long>(timing.max_allocations(s)),
+                 s + 1 < timing.stage_count() ? "," : "");
   }
   std::fprintf(out, "  },\n");
   std::fprintf(out, "  \"deadline_ms\": %.3f,\n  \"deadline_misses\": %llu,\n",
@@ -415,6 +416,11 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
       "\"trajectory_and_loops\": %zu, \"total\": %zu},\n",
       memory.images, memory.rectification, memory.frame_store, memory.vocabulary, memory.database,
       memory.sampler, memory.trajectory_and_loops, memory.total());
+  std::fprintf(out,
+               "  \"rss_kb\": {\"after_setup\": %llu, \"after_loop\": %llu, \"peak\": %llu},\n",
+               static_cast<unsigned long long>(counters.rss_after_setup_kb),
+               static_cast<unsigned long long>(counters.rss_after_loop_kb),
+               static_cast<unsigned long long>(counters.rss_peak_kb));
   std::fprintf(out, "  \"map_solve_ms\": %.3f,\n  \"map_iterations\": %d,\n", counters.map_solve_ms,
                counters.map_iterations);
   std::fprintf(out, "  \"setup_s\": %.3f,\n  \"wall_s\": %.3f\n}\n", counters.setup_seconds,

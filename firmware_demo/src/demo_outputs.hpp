@@ -44,6 +44,9 @@ struct RunCounters {
   double map_solve_ms = 0.0;
   int map_iterations = 0;
   double wall_seconds = 0.0;
+  std::uint64_t rss_after_setup_kb = 0;  ///< resident memory once everything is allocated
+  std::uint64_t rss_after_loop_kb = 0;   ///< ... after the per-frame loop
+  std::uint64_t rss_peak_kb = 0;         ///< peak (VmHWM) before the outputs are written
   double setup_seconds = 0.0;
 };
 

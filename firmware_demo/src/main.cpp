@@ -8,6 +8,8 @@
 //                     [--config FILE] [--frames N] [--out DIR] [--realtime] [--quiet]
 //
 // See README.md and docs/deployment.md.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -163,6 +165,47 @@ void declare_demo_config(lcv::ConfigSchema* schema, DemoConfig* demo) {
                    0.5, "per-frame gain variation");
 }
 
+// The bundled vocabulary: where the build left it, else installed beside the executable
+// (<prefix>/bin/lcv_firmware_demo -> <prefix>/share/lcv/), as on a board after `cmake --install`.
+std::string default_vocabulary() {
+  const std::string built = LCV_DEFAULT_VOCABULARY;
+  if (::access(built.c_str(), R_OK) == 0) {
+    return built;
+  }
+  char executable[4096];
+  const ssize_t length = ::readlink("/proc/self/exe", executable, sizeof executable - 1);
+  if (length > 0) {
+    executable[length] = '\0';
+    std::string folder(executable);
+    folder = folder.substr(0, folder.find_last_of('/'));
+    const std::string name = built.substr(built.find_last_of('/') + 1);
+    const std::string installed = folder + "/../share/lcv/" + name;
+    if (::access(installed.c_str(), R_OK) == 0) {
+      return installed;
+    }
+  }
+  return built;  // the error then names the path that was looked for
+}
+
+// Resident memory of this process from /proc/self/status (kB): "VmRSS" now or "VmHWM" (peak).
+std::uint64_t resident_kb(const char* field) {
+  std::FILE* status = std::fopen("/proc/self/status", "r");
+  if (status == nullptr) {
+    return 0;
+  }
+  char line[256];
+  std::uint64_t kb = 0;
+  const std::size_t length = std::strlen(field);
+  while (std::fgets(line, sizeof line, status) != nullptr) {
+    if (std::strncmp(line, field, length) == 0 && line[length] == ':') {
+      kb = std::strtoull(line + length + 1, nullptr, 10);
+      break;
+    }
+  }
+  std::fclose(status);
+  return kb;
+}
+
 struct Source {
   std::unique_ptr<lcv::port::Camera> camera;
   lcv::port::SimCamera* sim = nullptr;
@@ -268,7 +311,7 @@ int main(int argc, char** argv) {
     }
   }
   if (config.vocabulary.empty()) {
-    config.vocabulary = LCV_DEFAULT_VOCABULARY;
+    config.vocabulary = default_vocabulary();
   }
   lcv::Status status = config.finalise();
   Source source;
@@ -308,6 +351,7 @@ int main(int argc, char** argv) {
   const std::uint32_t timeout_ms = static_cast<std::uint32_t>(2.0 * counters.deadline_ms) + 1U;
   const std::uint64_t loop_start_us = clock.now_us();
   counters.setup_seconds = static_cast<double>(loop_start_us - start_us) * 1e-6;
+  counters.rss_after_setup_kb = resident_kb("VmRSS");
   if (!arguments.quiet) {
     std::fprintf(
         stderr,
@@ -384,6 +428,8 @@ int main(int argc, char** argv) {
       }
     }
   }
+  counters.rss_after_loop_kb = resident_kb("VmRSS");
+  counters.rss_peak_kb = resident_kb("VmHWM");
 #if defined(LCV_COUNT_ALLOCATIONS)
   counters.allocations_after_init = static_cast<std::int64_t>(loop_guard.allocations());
   const auto pipeline_allocations = static_cast<std::int64_t>(

@@ -98,3 +98,40 @@ TEST(ConstraintStore, FullRingChurnAllocatesNothing) {
   EXPECT_EQ(store.size(), 1000U);
   EXPECT_GT(store.overwritten_count(), 90000U);
 }
+
+TEST(ConstraintStore, CollectsTheUnverifiedOfOneQueryAcrossTheRingWrap) {
+  ConstraintStore store;
+  ASSERT_TRUE(store.init(7, 100).ok());  // capacity 7: ids wrap the slots
+  // Frames 100, 101, 102 with 3 candidates each: ids 0..8, the first two overwritten.
+  for (std::uint32_t query = 100; query <= 102; ++query) {
+    for (std::uint32_t match = 1; match <= 3; ++match) {
+      ASSERT_TRUE(store.add(query, match, 1.0F, ConstraintOrigin::kRetrieval).added);
+    }
+  }
+  ASSERT_EQ(store.oldest_id(), 2U);
+  ASSERT_EQ(store.next_id(), 9U);
+  EXPECT_EQ(store.query_of(6), 102U);
+  EXPECT_EQ(store.match_of(6), 1U);
+  EXPECT_EQ(store.query_of(2), 100U);
+  store.record_verification(7, 20, true);  // (102, 2): no longer unverified
+  ConstraintStore::ProbeHit hits[7];
+  const std::size_t count = store.collect_unverified(2, 9, 102, hits);
+  ASSERT_EQ(count, 2U);
+  EXPECT_EQ(hits[0].id, 6U);
+  EXPECT_EQ(hits[0].match, 1U);
+  EXPECT_EQ(hits[1].id, 8U);
+  EXPECT_EQ(hits[1].match, 3U);
+  // Considerations: every collected constraint but the seed.
+  EXPECT_EQ(store.times_considered(8), 0U);
+  store.count_considerations(hits, count, 6);
+  EXPECT_EQ(store.times_considered(6), 0U);
+  EXPECT_EQ(store.times_considered(8), 1U);
+  EXPECT_EQ(store.times_considered(7), 0U);
+  EXPECT_EQ(store.times_considered(5), 0U);  // other query frame
+  store.count_consideration(6);
+  EXPECT_EQ(store.times_considered(6), 1U);
+  // A new constraint in a reused slot starts from zero considerations.
+  ASSERT_TRUE(store.add(103, 1, 1.0F, ConstraintOrigin::kRetrieval).added);  // id 9, slot 2
+  EXPECT_EQ(store.times_considered(9), 0U);
+  EXPECT_EQ(store.collect_unverified(3, 10, 101, hits), 3U);
+}

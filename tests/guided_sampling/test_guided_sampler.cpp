@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -137,6 +138,38 @@ TEST(GuidedSampler, StepsAllocateNothingWithEveryRingWrapped) {
   EXPECT_FALSE(sampler.trajectory().contains(0));
   EXPECT_GT(sampler.statistics().hypotheses_replaced, 0U);
   EXPECT_GT(sampler.statistics().matched, 64U);
+}
+
+TEST(GuidedSampler, PerFrameWorkIsBoundedByTheConfiguration) {
+  // The work counters of StepReport never exceed the configuration's bounds, whatever the length
+  // of the run: 2K draws of at most probe_limit probes (plus one block looked ahead per draw),
+  // blocks of at most 2 N_t + 1 constraints,
+  // weight_checks_per_frame weight checks.
+  for (const int setting : {7, 12}) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    lcv::GuidedSamplerOptions options = small_options(setting);
+    options.probe_limit = 8;
+    options.weight_checks_per_frame = 300;
+    ASSERT_TRUE(sampler.init(options, &solver).ok());
+    std::uint64_t weight_checks = 0;
+    std::uint32_t most_blocks = 0;
+    std::uint32_t most_weight_checks = 0;
+    run(sampler, 2500, [&](const lcv::StepReport& report) {
+      ASSERT_LE(report.blocks_probed, 2 * options.pairs_per_frame * options.probe_limit);
+      // Each TS draw collects at most one block ahead that it does not examine.
+      ASSERT_LE(report.constraints_scanned, (report.blocks_probed + 2 * options.pairs_per_frame) *
+                                                (2 * options.candidates_per_frame + 1));
+      ASSERT_LE(report.consistency_checks, report.constraints_scanned + report.blocks_probed);
+      ASSERT_LE(report.weight_checks, options.weight_checks_per_frame);
+      weight_checks += report.weight_checks;
+      most_blocks = std::max(most_blocks, report.blocks_probed);
+      most_weight_checks = std::max(most_weight_checks, report.weight_checks);
+    });
+    EXPECT_EQ(weight_checks, sampler.statistics().weight_checks);
+    EXPECT_GT(most_blocks, 0U);  // the counters count
+    EXPECT_EQ(most_weight_checks, options.weight_checks_per_frame) << "the budget was reached";
+  }
 }
 
 TEST(GuidedSampler, BaselinesVerifyTheCurrentFramesBestCandidates) {

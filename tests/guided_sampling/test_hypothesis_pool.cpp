@@ -82,3 +82,63 @@ TEST(HypothesisPool, ShortCyclesAndRebuildsAllocateNothing) {
   EXPECT_NEAR(p.x(), 119.0, 1e-3);
   EXPECT_FALSE(pool.build(0, 10, 10, 11, trajectory, solver).ok());  // query must exceed match
 }
+
+TEST(OdometryTrajectory, HoldsExactlyTheLastCapacityFramesWithAnyCapacity) {
+  lcv::OdometryTrajectory trajectory;
+  ASSERT_TRUE(trajectory.init(5).ok());  // storage rounds up to 8, contains() keeps 5
+  for (int frame = 0; frame < 13; ++frame) {
+    trajectory.append(lcv::SE2(1.0, 0.0, 0.0));
+  }
+  for (std::uint32_t frame = 0; frame < 16; ++frame) {
+    EXPECT_EQ(trajectory.contains(frame), frame >= 8 && frame < 13) << frame;
+  }
+  EXPECT_NEAR(trajectory.pose(8).x(), 8.0, 1e-12);
+  EXPECT_NEAR(trajectory.pose(12).x(), 12.0, 1e-12);
+  EXPECT_NEAR(trajectory.distance(12), 12.0, 1e-12);
+  EXPECT_FALSE(lcv::OdometryTrajectory().init(0).ok());
+}
+
+TEST(HypothesisPool, MapPositionUsesTheNodeOfEveryFrameLongAndShortCycles) {
+  // node_of must be the largest k with node_frame(k) <= frame, also for cycles shorter than the
+  // node count (repeated node frames): compare position() with the reference rule.
+  lcv::OdometryTrajectory trajectory;
+  fill_straight_trajectory(&trajectory);
+  lcv::HypothesisPool pool;
+  lcv::HypothesisOptions options;
+  options.capacity = 3;
+  options.cycle_nodes = 7;
+  ASSERT_TRUE(pool.init(options).ok());
+  lcv::test::LinearCycleSolver solver;
+  const std::uint32_t loops[3][2] = {{150, 50}, {60, 57}, {199, 1}};
+  for (std::uint32_t slot = 0; slot < 3; ++slot) {
+    ASSERT_TRUE(pool.build(slot, loops[slot][0], loops[slot][1], 200, trajectory, solver).ok());
+  }
+  for (std::uint32_t slot = 0; slot < 3; ++slot) {
+    const std::uint32_t query = loops[slot][0];
+    const std::uint32_t match = loops[slot][1];
+    for (std::uint32_t frame = match; frame < query; ++frame) {
+      std::size_t expected = 0;
+      for (std::size_t k = 0; k < options.cycle_nodes; ++k) {
+        if (pool.node_frame(query, match, k) <= frame) {
+          expected = k;
+        }
+      }
+      // The position of `frame` equals node `expected`'s correction applied to its odometry:
+      // frames sharing a node move rigidly together, so compare with the node's own frame.
+      const std::uint32_t node = pool.node_frame(query, match, expected);
+      Eigen::Vector2d at_frame;
+      Eigen::Vector2d at_node;
+      ASSERT_TRUE(pool.position(slot, frame, trajectory, &at_frame));
+      ASSERT_TRUE(pool.position(slot, node, trajectory, &at_node));
+      const Eigen::Vector2d odometry_offset =
+          trajectory.pose(frame).translation() - trajectory.pose(node).translation();
+      // Straight corridor: the correction is a rigid motion, so the offset is rotated only.
+      EXPECT_NEAR((at_frame - at_node).norm(), odometry_offset.norm(), 1e-3)
+          << "slot " << slot << " frame " << frame;
+      const Eigen::Vector2d mapped =
+          pool.map_position(slot, frame, trajectory.pose(frame).translation());
+      EXPECT_EQ(mapped.x(), at_frame.x());
+      EXPECT_EQ(mapped.y(), at_frame.y());
+    }
+  }
+}

@@ -48,6 +48,7 @@ TEST(StageTiming, OverrunsAndAllocationsAreCounted) {
   EXPECT_EQ(table.overruns(2), 2U);
   EXPECT_EQ(table.allocations(2), 3U);
   EXPECT_EQ(table.allocating_frames(2), 1U);
+  EXPECT_EQ(table.max_allocations(2), 3U);
   table.reset();
   EXPECT_EQ(table.count(2), 0U);
   EXPECT_EQ(table.budget_us(2), 25000U);

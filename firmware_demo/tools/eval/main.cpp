@@ -3,13 +3,15 @@
 //
 //   lcv_eval [--trajectory KITTI_POSES.txt] [--config FILE.yaml] [--frames N]
 //            [--pairs-per-frame K] [--setting 1..13|newest|exhaustive] [--seed N]
-//            [--report FILE.json] [--out DIR] [--quiet]
+//            [--report FILE.json] [--out DIR] [--step-times FILE.csv] [--quiet]
 //
 // Without --trajectory the built-in campus route of --frames frames is driven. Prints a summary
 // table; --report writes the JSON report; --out writes the curves as CSV and SVG plots.
 #include <sys/stat.h>
+#include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +42,7 @@ struct Arguments {
   std::string config;
   std::string report;
   std::string out;
+  std::string step_times;  // --step-times FILE.csv: frame,step_us per frame
   long frames = -1;
   long pairs_per_frame = -1;
   std::string setting;
@@ -47,6 +50,7 @@ struct Arguments {
   long map_solves = 20;              // main-map solves spread over the run (the last one after it)
   std::vector<std::string> combine;  // --combine-pr OUT.svg NAME=CSV ...
   bool quiet = false;
+  bool cpu_time = false;  // --cpu-time: time the steps in thread CPU time (no preemption)
 };
 
 void usage() {
@@ -55,6 +59,7 @@ void usage() {
       "usage: lcv_eval [--trajectory KITTI_POSES.txt] [--config FILE.yaml] [--frames N]\n"
       "                [--pairs-per-frame K] [--setting 1..13|newest|exhaustive]\n"
       "                [--seed N] [--report FILE.json] [--out DIR] [--map-solves N]\n"
+      "                [--step-times FILE.csv] [--cpu-time]\n"
       "                [--quiet]\n"
       "       lcv_eval --combine-pr OUT.svg NAME=pr_curve.csv ...   (one plot of many curves)\n");
 }
@@ -86,7 +91,7 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
     };
     long long n = 0;
     if (flag == "--trajectory" || flag == "--config" || flag == "--report" || flag == "--out" ||
-        flag == "--setting") {
+        flag == "--setting" || flag == "--step-times") {
       const char* text = value();
       if (text == nullptr) {
         return false;
@@ -95,7 +100,8 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
        : flag == "--config"   ? arguments->config
        : flag == "--report"   ? arguments->report
        : flag == "--out"      ? arguments->out
-                              : arguments->setting) = text;
+       : flag == "--setting"  ? arguments->setting
+                              : arguments->step_times) = text;
     } else if (flag == "--combine-pr") {
       for (++i; i < argc; ++i) {
         arguments->combine.emplace_back(argv[i]);
@@ -120,6 +126,8 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
       } else {
         arguments->seed = n;
       }
+    } else if (flag == "--cpu-time") {
+      arguments->cpu_time = true;
     } else if (flag == "--quiet") {
       arguments->quiet = true;
     } else if (flag == "--help" || flag == "-h") {
@@ -133,6 +141,18 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
   }
   return true;
 }
+
+// CLOCK_THREAD_CPUTIME_ID: the time this thread ran, so that a frame during which the OS ran
+// another process does not count that time (the machine is shared).
+class ThreadCpuClock final : public lcv::port::Clock {
+ public:
+  [[nodiscard]] std::uint64_t now_us() const noexcept override {
+    timespec now{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return static_cast<std::uint64_t>(now.tv_sec) * 1000000U +
+           static_cast<std::uint64_t>(now.tv_nsec) / 1000U;
+  }
+};
 
 std::uint64_t clock_now(void* context) {
   return static_cast<const lcv::port::Clock*>(context)->now_us();
@@ -301,9 +321,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "lcv_eval: %s\n", status.message());
     return 1;
   }
-  lcv::port::MonotonicClock clock;
+  lcv::port::MonotonicClock wall_clock;
+  ThreadCpuClock cpu_clock;
+  lcv::port::Clock* clock_source =
+      arguments.cpu_time ? static_cast<lcv::port::Clock*>(&cpu_clock) : &wall_clock;
+  const lcv::port::Clock& clock = *clock_source;
   options->clock.now_us = clock_now;
-  options->clock.context = &clock;
+  options->clock.context = clock_source;
   lcv::PoseGraphCycleSolver cycle_solver;
   status = cycle_solver.init(options->hypotheses.cycle_nodes);
   lcv::GuidedSampler sampler;
@@ -335,6 +359,8 @@ int main(int argc, char** argv) {
   std::vector<std::uint64_t> step_us;
   std::vector<std::uint64_t> solve_us;
   step_us.reserve(frames);
+  std::vector<std::array<std::uint32_t, 5>> step_work;  // the engine's work per frame
+  step_work.reserve(frames);
   std::vector<Verification> verifications;
   verifications.reserve(static_cast<std::size_t>(frames) *
                         std::max(options->pairs_per_frame, options->candidates_per_frame) / 4);
@@ -368,6 +394,9 @@ int main(int argc, char** argv) {
     allocations_after_init += static_cast<std::int64_t>(guard.allocations());
 #endif
     step_us.push_back(elapsed - std::min(elapsed, report.verifier_us + report.solve_us));
+    step_work.push_back({report.blocks_probed, report.constraints_scanned,
+                         report.consistency_checks, report.weight_checks,
+                         report.hypothesis_built ? 1U : 0U});
     main_map.add_frame(odometry_pose, sampler.trajectory().distance(frame));
     if (report.hypothesis_built) {
       solve_us.push_back(report.solve_us);
@@ -539,6 +568,30 @@ int main(int argc, char** argv) {
                  percentile(step_us, 0.5), percentile(step_us, 0.99),
                  maximum(step_us, step_us.size()), maximum(step_us, 1000),
                  percentile(solve_us, 0.99), maximum(solve_us, solve_us.size()));
+    {
+      // The tail of the step cost: how many frames exceed twice the first-1000 maximum, and where
+      // the largest ones fall (an isolated OS hiccup versus a cost that grows with the run).
+      const double early_max = maximum(step_us, 1000);
+      std::size_t above = 0;
+      std::vector<std::size_t> order(step_us.size());
+      for (std::size_t f = 0; f < step_us.size(); ++f) {
+        order[f] = f;
+        above += static_cast<double>(step_us[f]) > 2.0 * early_max ? 1U : 0U;
+      }
+      const std::size_t top = std::min<std::size_t>(10, order.size());
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(top),
+                        order.end(),
+                        [&](std::size_t a, std::size_t b) { return step_us[a] > step_us[b]; });
+      std::fprintf(file,
+                   "  \"step_us_p999\": %.0f,\n  \"step_us_frames_above_2x_first_1000\": %zu,\n"
+                   "  \"step_us_top\": [",
+                   percentile(step_us, 0.999), above);
+      for (std::size_t n = 0; n < top; ++n) {
+        std::fprintf(file, "%s{\"frame\": %zu, \"us\": %llu}", n == 0 ? "" : ", ", order[n],
+                     static_cast<unsigned long long>(step_us[order[n]]));
+      }
+      std::fprintf(file, "],\n");
+    }
     std::fprintf(file,
                  "  \"allocations_after_init\": %lld,\n  \"constraints_overwritten\": %llu,\n"
                  "  \"hypotheses\": %zu,\n  \"hypotheses_built\": %llu,\n"
@@ -570,6 +623,24 @@ int main(int argc, char** argv) {
                    i == 0 ? "" : ", ", p.threshold, p.precision, p.recall);
     }
     std::fprintf(file, "]\n}\n");
+    std::fclose(file);
+  }
+
+  if (!arguments.step_times.empty()) {
+    std::FILE* file = std::fopen(arguments.step_times.c_str(), "w");
+    if (file == nullptr) {
+      std::fprintf(stderr, "lcv_eval: cannot write %s: %s\n", arguments.step_times.c_str(),
+                   std::strerror(errno));
+      return 1;
+    }
+    std::fprintf(file,
+                 "frame,step_us,blocks_probed,constraints_scanned,consistency_checks,"
+                 "weight_checks,hypothesis_built\n");
+    for (std::size_t f = 0; f < step_us.size(); ++f) {
+      const std::array<std::uint32_t, 5>& w = step_work[f];
+      std::fprintf(file, "%zu,%llu,%u,%u,%u,%u,%u\n", f,
+                   static_cast<unsigned long long>(step_us[f]), w[0], w[1], w[2], w[3], w[4]);
+    }
     std::fclose(file);
   }
 

@@ -1,6 +1,8 @@
 #include "lcv/guided_sampling/constraint_store.hpp"
 
+#include <algorithm>
 #include <limits>
+#include <new>
 
 namespace lcv {
 
@@ -15,6 +17,12 @@ Status ConstraintStore::init(std::size_t capacity, std::size_t verified_history)
                          "ConstraintStore: capacity %zu exceeds 2^32 - 1 constraints", capacity);
   }
   LCV_RETURN_IF_ERROR(ring_.init(capacity));
+  probe_.reset(new (std::nothrow) ProbeEntry[capacity]);
+  considered_.reset(new (std::nothrow) std::uint16_t[capacity]());
+  if (!probe_ || !considered_) {
+    return Status::error(StatusCode::kCapacityExceeded,
+                         "ConstraintStore: cannot allocate %zu constraints", capacity);
+  }
   LCV_RETURN_IF_ERROR(held_pairs_.init(capacity));
   LCV_RETURN_IF_ERROR(unverified_.init(capacity));
   LCV_RETURN_IF_ERROR(matched_.init(capacity));
@@ -54,7 +62,11 @@ ConstraintStore::AddResult ConstraintStore::add(std::uint32_t query, std::uint32
   // The index has room: it holds at most `capacity` keys and one was just erased when full.
   const bool indexed = held_pairs_.insert(key, pushed.sequence);
   (void)indexed;
-  unverified_.set(slot_of(pushed.sequence));
+  const std::size_t slot = slot_of(pushed.sequence);
+  probe_[slot].query = query;
+  probe_[slot].match = match;
+  considered_[slot] = 0;
+  unverified_.set(slot);
   result.id = pushed.sequence;
   result.added = true;
   return result;
@@ -86,9 +98,37 @@ void ConstraintStore::record_verification(ConstraintId id, std::uint32_t inliers
 }
 
 void ConstraintStore::count_consideration(ConstraintId id) noexcept {
-  Constraint& constraint = ring_.at(id);
-  if (constraint.times_considered < std::numeric_limits<std::uint16_t>::max()) {
-    ++constraint.times_considered;
+  std::uint16_t& considered = considered_[slot_of(id)];
+  if (considered < std::numeric_limits<std::uint16_t>::max()) {
+    ++considered;
+  }
+}
+
+std::size_t ConstraintStore::collect_unverified(ConstraintId begin, ConstraintId end,
+                                                std::uint32_t query, ProbeHit* out) const noexcept {
+  const std::size_t capacity = ring_.capacity();
+  std::size_t slot = slot_of(begin);
+  std::size_t count = 0;
+  for (ConstraintId id = begin; id < end; ++id) {
+    const ProbeEntry& entry = probe_[slot];
+    if (entry.query == query && unverified_.test(slot)) {
+      out[count].id = id;
+      out[count].match = entry.match;
+      ++count;
+    }
+    if (++slot == capacity) {
+      slot = 0;
+    }
+  }
+  return count;
+}
+
+void ConstraintStore::count_considerations(const ProbeHit* hits, std::size_t count,
+                                           ConstraintId except) noexcept {
+  for (std::size_t n = 0; n < count; ++n) {
+    if (hits[n].id != except) {
+      count_consideration(hits[n].id);
+    }
   }
 }
 
@@ -99,6 +139,36 @@ void ConstraintStore::remember_verified(std::uint64_t key) noexcept {
   verified_keys_.push(key);
   const bool remembered = verified_pairs_.insert(key, 1);
   (void)remembered;  // room was made above
+}
+
+void ConstraintStore::prefetch_block(ConstraintId begin, ConstraintId end) const noexcept {
+  if (end <= begin) {
+    return;
+  }
+  const std::size_t capacity = ring_.capacity();
+  const std::size_t first = slot_of(begin);
+  const auto count = static_cast<std::size_t>(end - begin);
+  constexpr std::size_t kLine = 64;
+  // At most two runs of slots (the block may wrap the ring).
+  const std::size_t runs[2][2] = {{first, std::min(capacity, first + count)},
+                                  {0, first + count > capacity ? first + count - capacity : 0}};
+  for (const auto& run : runs) {
+    if (run[1] <= run[0]) {
+      continue;
+    }
+    const char* probe_begin = reinterpret_cast<const char*>(probe_.get() + run[0]);
+    const char* probe_end = reinterpret_cast<const char*>(probe_.get() + run[1]);
+    for (const char* line = probe_begin; line < probe_end; line += kLine) {
+      __builtin_prefetch(line);
+    }
+    __builtin_prefetch(probe_end - 1);
+    const char* considered_begin = reinterpret_cast<const char*>(considered_.get() + run[0]);
+    const char* considered_end = reinterpret_cast<const char*>(considered_.get() + run[1]);
+    for (const char* line = considered_begin; line < considered_end; line += kLine) {
+      __builtin_prefetch(line, 1);
+    }
+    __builtin_prefetch(considered_end - 1, 1);
+  }
 }
 
 ConstraintId ConstraintStore::id_of_slot(std::size_t slot) const noexcept {
@@ -121,9 +191,9 @@ ConstraintId ConstraintStore::select_matched(std::size_t k) const noexcept {
 }
 
 std::size_t ConstraintStore::storage_bytes() const noexcept {
-  return ring_.storage_bytes() + held_pairs_.storage_bytes() + unverified_.storage_bytes() +
-         matched_.storage_bytes() + verified_keys_.storage_bytes() +
-         verified_pairs_.storage_bytes();
+  return ring_.storage_bytes() + ring_.capacity() * (sizeof(ProbeEntry) + sizeof(std::uint16_t)) +
+         held_pairs_.storage_bytes() + unverified_.storage_bytes() + matched_.storage_bytes() +
+         verified_keys_.storage_bytes() + verified_pairs_.storage_bytes();
 }
 
 }  // namespace lcv

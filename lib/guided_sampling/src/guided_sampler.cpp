@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <new>
+#include <utility>
 
 namespace lcv {
 
@@ -47,7 +48,25 @@ Status GuidedSampler::init(const GuidedSamplerOptions& options, CycleSolver* sol
   LCV_RETURN_IF_ERROR(pool_.init(options.hypotheses));
   LCV_RETURN_IF_ERROR(times_sampled_.init(options.hypotheses.capacity));
   LCV_RETURN_IF_ERROR(weights_.init(options.hypotheses.capacity));
-  LCV_RETURN_IF_ERROR(matched_log_.init(options.matched_log_capacity));
+  if (options.matched_log_capacity == 0 || options.matched_log_capacity > (std::size_t{1} << 40U)) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "GuidedSampler: matched_log_capacity %zu must be in [1, 2^40]",
+                         options.matched_log_capacity);
+  }
+  std::size_t matched_storage = 1;
+  while (matched_storage < options.matched_log_capacity) {
+    matched_storage *= 2;
+  }
+  matched_log_.reset(new (std::nothrow) MatchedEntry[matched_storage]);
+  probe_hits_.reset(new (std::nothrow)
+                        ConstraintStore::ProbeHit[2 * (2 * options.candidates_per_frame + 1)]);
+  if (!matched_log_ || !probe_hits_) {
+    return Status::error(StatusCode::kCapacityExceeded, "GuidedSampler: out of memory");
+  }
+  matched_mask_ = matched_storage - 1;
+  matched_capacity_ = options.matched_log_capacity;
+  matched_next_ = 0;
+  squared_threshold_ = options.consistency_threshold_m * options.consistency_threshold_m;
   const std::size_t record_capacity =
       std::max(options.pairs_per_frame, options.candidates_per_frame);
   records_.reset(new (std::nothrow) VerificationRecord[record_capacity]);
@@ -156,11 +175,27 @@ void GuidedSampler::verify(ConstraintId id, DrawRule rule, std::uint32_t hypothe
     times_sampled_.increment(hypothesis);
   }
   if (matched) {
-    matched_log_.push(MatchedPair{constraint->query, constraint->match});
+    push_matched(constraint->query, constraint->match);
     ++statistics_.matched;
   }
   ++statistics_.verifications;
   ++statistics_.draws_by_rule[static_cast<int>(rule)];
+}
+
+void GuidedSampler::push_matched(std::uint32_t query, std::uint32_t match) noexcept {
+  MatchedEntry& entry = matched_log_[matched_next_ & matched_mask_];
+  entry.query = query;
+  entry.match = match;
+  // A frame the trajectory no longer holds is never held again: its check fails on contains().
+  const Eigen::Vector2d q =
+      trajectory_.contains(query) ? trajectory_.pose(query).translation() : Eigen::Vector2d(0, 0);
+  const Eigen::Vector2d m =
+      trajectory_.contains(match) ? trajectory_.pose(match).translation() : Eigen::Vector2d(0, 0);
+  entry.query_x = q.x();
+  entry.query_y = q.y();
+  entry.match_x = m.x();
+  entry.match_y = m.y();
+  ++matched_next_;
 }
 
 void GuidedSampler::verify_current_frame(Verifier& verifier, std::size_t limit,
@@ -208,43 +243,109 @@ ConstraintId GuidedSampler::draw_uniform() noexcept {
   return id;
 }
 
+void GuidedSampler::prefetch_block(ConstraintId seed) const noexcept {
+  const ConstraintId reach = options_.candidates_per_frame;
+  store_.prefetch_block(seed - std::min(seed - store_.oldest_id(), reach),
+                        std::min(store_.next_id(), seed + reach + 1));
+}
+
+void GuidedSampler::collect_block(ConstraintId seed, ProbeBlock* block) noexcept {
+  const ConstraintId reach = options_.candidates_per_frame;
+  const ConstraintId begin = seed - std::min(seed - store_.oldest_id(), reach);
+  const ConstraintId end = std::min(store_.next_id(), seed + reach + 1);
+  block->seed = seed;
+  block->query = store_.query_of(seed);
+  block->count = store_.collect_unverified(begin, end, block->query, block->hits);
+  report_.constraints_scanned += static_cast<std::uint32_t>(end - begin);
+  for (std::size_t n = 0; n < block->count; ++n) {
+    trajectory_.prefetch(block->hits[n].match);
+  }
+}
+
 ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
   // Rejection sampling by blocks: a uniformly drawn unverified constraint, then every unverified
   // constraint of the same query frame around it in the ring (the N_t constraints of a frame are
-  // stored together, so a block costs about one cache miss); one of the block's constraints
-  // consistent with the hypothesis is taken uniformly (reservoir of one). Up to probe_limit blocks.
-  const ConstraintId oldest = store_.oldest_id();
-  const ConstraintId next = store_.next_id();
-  const auto reach = static_cast<ConstraintId>(options_.candidates_per_frame);
-  for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
-    const ConstraintId seed_id = draw_uniform();
-    if (seed_id == ConstraintStore::kNone) {
-      return seed_id;
+  // stored together); one of the block's constraints consistent with the hypothesis is taken
+  // uniformly (reservoir of one). Up to probe_limit blocks.
+  //
+  // Memory: a block reads the compact probe array (8 bytes per constraint, sequential) and the
+  // unverified set, the odometry of its match frames and the hypothesis' corrections; p(query,
+  // h) is computed once per block. The blocks are pipelined, so that their cache misses overlap
+  // the work on the current block: while block n is examined, block n+1 has been collected
+  // (its match frames' odometry prefetched) and block n+2's window is being fetched. This is
+  // exact: a block either returns a constraint or consumed no random number (the reservoir draws
+  // only for consistent constraints, and the first one is always taken) and changed nothing that
+  // the next seed or block depends on, so the next seeds are the ones that copies of the
+  // generator draw now; a copy is adopted when the current block finds nothing. Considerations
+  // are counted only for the blocks actually examined. The decisions are the plain loop's.
+  const std::size_t limit = options_.probe_limit;
+  const bool valid = pool_.valid(hypothesis);
+  const std::size_t hit_room = 2 * options_.candidates_per_frame + 1;
+  ProbeBlock current;
+  ProbeBlock following;
+  current.hits = probe_hits_.get();
+  following.hits = probe_hits_.get() + hit_room;
+  const ConstraintId first = draw_uniform();
+  if (first == ConstraintStore::kNone) {
+    return first;
+  }
+  // unverified_count() > 0 from here on, and nothing changes it until this draw returns.
+  const std::size_t unverified = store_.unverified_count();
+  collect_block(first, &current);
+  Pcg32 after_next = random_;  // the generator after drawing the next seed
+  ConstraintId next_seed = ConstraintStore::kNone;
+  if (limit > 1) {
+    next_seed = store_.select_unverified(draw_below(after_next, unverified));
+    prefetch_block(next_seed);
+  }
+  for (std::size_t probe = 0; probe < limit; ++probe) {
+    ++report_.blocks_probed;
+    // Stage 1: the seed after next, from a copy of the generator; fetch its window.
+    Pcg32 after_second = after_next;
+    ConstraintId second_seed = ConstraintStore::kNone;
+    if (probe + 2 < limit) {
+      second_seed = store_.select_unverified(draw_below(after_second, unverified));
+      prefetch_block(second_seed);
     }
-    const std::uint32_t query = store_.find(seed_id)->query;
-    const ConstraintId begin = seed_id - std::min(seed_id - oldest, reach);
-    const ConstraintId end = std::min(next, seed_id + reach + 1);
-    ConstraintId chosen = ConstraintStore::kNone;
-    std::uint32_t consistent = 0;
-    for (ConstraintId id = begin; id < end; ++id) {
-      const Constraint* constraint = store_.find(id);
-      if (constraint->query != query || constraint->state != ConstraintState::kUnverified) {
-        continue;
+    // Stage 2: collect the next block (its window was fetched one block ago).
+    if (probe + 1 < limit) {
+      collect_block(next_seed, &following);
+    }
+    // Stage 3: examine the current block.
+    store_.count_considerations(current.hits, current.count, current.seed);
+    report_.consistency_checks += static_cast<std::uint32_t>(current.count);
+    if (valid && trajectory_.contains(current.query)) {
+      const Eigen::Vector2d a = pool_.map_position(hypothesis, current.query,
+                                                   trajectory_.pose(current.query).translation());
+      ConstraintId chosen = ConstraintStore::kNone;
+      std::uint32_t consistent = 0;
+      for (std::size_t n = 0; n < current.count; ++n) {
+        const std::uint32_t match = current.hits[n].match;
+        if (!trajectory_.contains(match)) {
+          continue;
+        }
+        const Eigen::Vector2d b =
+            pool_.map_position(hypothesis, match, trajectory_.pose(match).translation());
+        if (!((a - b).squaredNorm() < squared_threshold_)) {
+          continue;
+        }
+        ++consistent;
+        if (random_.uniform_below(consistent) == 0) {
+          chosen = current.hits[n].id;
+        }
       }
-      if (id != seed_id) {
-        store_.count_consideration(id);
-      }
-      if (!pool_.consistent(hypothesis, constraint->query, constraint->match, trajectory_,
-                            options_.consistency_threshold_m)) {
-        continue;
-      }
-      ++consistent;
-      if (random_.uniform_below(consistent) == 0) {
-        chosen = id;
+      if (chosen != ConstraintStore::kNone) {
+        return chosen;
       }
     }
-    if (chosen != ConstraintStore::kNone) {
-      return chosen;
+    // Nothing consistent (with an invalid hypothesis or a forgotten frame nothing can be): no
+    // random number was used since the seed's, so the next seed is the next draw_uniform().
+    if (probe + 1 < limit) {
+      random_ = after_next;
+      store_.count_consideration(next_seed);
+      std::swap(current, following);
+      after_next = after_second;
+      next_seed = second_seed;
     }
   }
   return ConstraintStore::kNone;
@@ -258,16 +359,19 @@ ConstraintId GuidedSampler::draw_neighbour(std::uint32_t hypothesis) noexcept {
   const std::uint32_t newest_frame = report_.frame;
   for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
     const ConstraintId seed_id = store_.select_matched(draw_below(random_, matched));
-    const Constraint* seed = store_.find(seed_id);
-    if (!pool_.consistent(hypothesis, seed->query, seed->match, trajectory_,
+    const std::uint32_t seed_query = store_.query_of(seed_id);
+    const std::uint32_t seed_match = store_.match_of(seed_id);
+    ++report_.blocks_probed;
+    ++report_.consistency_checks;
+    if (!pool_.consistent(hypothesis, seed_query, seed_match, trajectory_,
                           options_.consistency_threshold_m)) {
       continue;
     }
     const std::uint32_t first = draw_below(random_, 4);
     for (std::uint32_t n = 0; n < 4; ++n) {
       const int* offset = kNeighbourOffsets[(first + n) % 4];
-      const std::int64_t query = std::int64_t{seed->query} + offset[0];
-      const std::int64_t match = std::int64_t{seed->match} + offset[1];
+      const std::int64_t query = std::int64_t{seed_query} + offset[0];
+      const std::int64_t match = std::int64_t{seed_match} + offset[1];
       if (match < 0 || query > newest_frame) {
         continue;
       }
@@ -325,8 +429,8 @@ void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
 void GuidedSampler::update_weights() noexcept {
   const std::size_t slots = next_free_slot_;
   std::size_t budget = options_.weight_checks_per_frame;
-  const std::uint64_t log_begin = matched_log_.oldest_sequence();
-  const std::uint64_t log_end = matched_log_.next_sequence();
+  const std::uint64_t log_begin = matched_oldest();
+  const std::uint64_t log_end = matched_next_;
   std::uint64_t backlog = 0;
   for (std::size_t visited = 0; visited < slots; ++visited) {
     const std::uint32_t slot = weight_cursor_slot_;
@@ -337,14 +441,21 @@ void GuidedSampler::update_weights() noexcept {
         hypothesis.matched_cursor = log_begin;
       }
       while (hypothesis.matched_cursor < log_end && budget > 0) {
-        const MatchedPair& pair = matched_log_.at(hypothesis.matched_cursor);
-        if (pool_.consistent(slot, pair.query, pair.match, trajectory_,
-                             options_.consistency_threshold_m)) {
-          weights_.increment(slot);
+        // What pool_.consistent() computes, from the odometry positions kept in the log.
+        const MatchedEntry& entry = matched_log_[hypothesis.matched_cursor & matched_mask_];
+        if (trajectory_.contains(entry.query) && trajectory_.contains(entry.match)) {
+          const Eigen::Vector2d a =
+              pool_.map_position(slot, entry.query, Eigen::Vector2d(entry.query_x, entry.query_y));
+          const Eigen::Vector2d b =
+              pool_.map_position(slot, entry.match, Eigen::Vector2d(entry.match_x, entry.match_y));
+          if ((a - b).squaredNorm() < squared_threshold_) {
+            weights_.increment(slot);
+          }
         }
         ++hypothesis.matched_cursor;
         --budget;
         ++statistics_.weight_checks;
+        ++report_.weight_checks;
       }
       backlog += log_end - hypothesis.matched_cursor;
     }
@@ -400,7 +511,7 @@ void GuidedSampler::build_window_hypothesis() noexcept {
     weights_.insert(slot, 0);
     return;
   }
-  pool_.at(slot).matched_cursor = matched_log_.oldest_sequence();
+  pool_.at(slot).matched_cursor = matched_oldest();
   if (!replacing) {
     ++next_free_slot_;
   }
@@ -414,7 +525,8 @@ void GuidedSampler::build_window_hypothesis() noexcept {
 std::size_t GuidedSampler::storage_bytes() const noexcept {
   const std::size_t m = options_.hypotheses.capacity;
   return store_.storage_bytes() + trajectory_.storage_bytes() + pool_.storage_bytes() +
-         2 * m * 3 * sizeof(std::uint32_t) + matched_log_.storage_bytes() +
+         2 * m * 3 * sizeof(std::uint32_t) + (matched_mask_ + 1) * sizeof(MatchedEntry) +
+         2 * (2 * options_.candidates_per_frame + 1) * sizeof(ConstraintStore::ProbeHit) +
          std::max(options_.pairs_per_frame, options_.candidates_per_frame) *
              sizeof(VerificationRecord) +
          options_.candidates_per_frame * sizeof(ConstraintId);

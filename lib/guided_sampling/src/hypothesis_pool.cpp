@@ -7,17 +7,34 @@
 namespace lcv {
 
 Status OdometryTrajectory::init(std::size_t capacity) {
-  return ring_.init(capacity);
+  if (capacity == 0 || capacity > (std::size_t{1} << 31U)) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "OdometryTrajectory: capacity %zu must be in [1, 2^31]", capacity);
+  }
+  std::size_t storage = 1;
+  while (storage < capacity) {
+    storage *= 2;
+  }
+  entries_.reset(new (std::nothrow) Entry[storage]);
+  if (!entries_) {
+    return Status::error(StatusCode::kCapacityExceeded,
+                         "OdometryTrajectory: cannot allocate %zu frames", storage);
+  }
+  mask_ = storage - 1;
+  capacity_ = capacity;
+  next_ = 0;
+  return Status();
 }
 
 void OdometryTrajectory::append(const SE2& motion) noexcept {
   Entry entry;
-  if (!ring_.empty()) {
-    const Entry& previous = ring_.newest();
+  if (next_ > 0) {
+    const Entry& previous = entries_[(next_ - 1) & mask_];
     entry.pose = previous.pose.compose(motion);
     entry.distance = previous.distance + motion.translation().norm();
   }
-  ring_.push(entry);
+  entries_[next_ & mask_] = entry;
+  ++next_;
 }
 
 Status HypothesisPool::init(const HypothesisOptions& options) {
@@ -32,7 +49,10 @@ Status HypothesisPool::init(const HypothesisOptions& options) {
   node_odometry_.reset(new (std::nothrow) SE2[options.cycle_nodes]);
   node_solved_.reset(new (std::nothrow) SE2[options.cycle_nodes]);
   edge_information_.reset(new (std::nothrow) Eigen::Matrix3d[options.cycle_nodes]);
-  if (!hypotheses_ || !corrections_ || !node_odometry_ || !node_solved_ || !edge_information_) {
+  node_frames_.reset(new (std::nothrow) std::uint32_t[options.capacity * options.cycle_nodes]());
+  node_scale_.reset(new (std::nothrow) double[options.capacity]());
+  if (!hypotheses_ || !corrections_ || !node_odometry_ || !node_solved_ || !edge_information_ ||
+      !node_frames_ || !node_scale_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "HypothesisPool: cannot allocate %zu hypotheses of %zu nodes",
                          options.capacity, options.cycle_nodes);
@@ -44,21 +64,6 @@ std::uint32_t HypothesisPool::node_frame(std::uint32_t query, std::uint32_t matc
                                          std::size_t k) const noexcept {
   const std::uint64_t span = query - match;
   return match + static_cast<std::uint32_t>(span * k / (options_.cycle_nodes - 1));
-}
-
-std::size_t HypothesisPool::node_of(const Hypothesis& hypothesis,
-                                    std::uint32_t frame) const noexcept {
-  // Largest k with node_frame(k) <= frame, for match <= frame < query.
-  const std::uint64_t span = hypothesis.query - hypothesis.match;
-  const std::size_t last = options_.cycle_nodes - 1;
-  std::size_t k = static_cast<std::size_t>((frame - hypothesis.match) * last / span);
-  while (k < last && node_frame(hypothesis.query, hypothesis.match, k + 1) <= frame) {
-    ++k;
-  }
-  while (k > 0 && node_frame(hypothesis.query, hypothesis.match, k) > frame) {
-    --k;
-  }
-  return k;
 }
 
 Status HypothesisPool::build(std::uint32_t slot, std::uint32_t query, std::uint32_t match,
@@ -98,6 +103,11 @@ Status HypothesisPool::build(std::uint32_t slot, std::uint32_t query, std::uint3
     corrections[k].cosine = static_cast<float>(std::cos(correction.angle()));
     corrections[k].sine = static_cast<float>(std::sin(correction.angle()));
   }
+  std::uint32_t* frames = node_frames_.get() + static_cast<std::size_t>(slot) * count;
+  for (std::size_t k = 0; k < count; ++k) {
+    frames[k] = node_frame(query, match, k);
+  }
+  node_scale_[slot] = static_cast<double>(count - 1) / static_cast<double>(query - match);
   hypothesis.query = query;
   hypothesis.match = match;
   hypothesis.created_frame = created_frame;
@@ -112,19 +122,7 @@ bool HypothesisPool::position(std::uint32_t slot, std::uint32_t frame,
   if (!trajectory.contains(frame)) {
     return false;
   }
-  const Eigen::Vector2d& odometry = trajectory.pose(frame).translation();
-  const Hypothesis& hypothesis = hypotheses_[slot];
-  if (frame < hypothesis.match) {
-    *position = odometry;
-    return true;
-  }
-  const std::size_t k =
-      frame >= hypothesis.query ? options_.cycle_nodes - 1 : node_of(hypothesis, frame);
-  const Correction& c = corrections_[static_cast<std::size_t>(slot) * options_.cycle_nodes + k];
-  const double cosine = static_cast<double>(c.cosine);
-  const double sine = static_cast<double>(c.sine);
-  position->x() = cosine * odometry.x() - sine * odometry.y() + static_cast<double>(c.x);
-  position->y() = sine * odometry.x() + cosine * odometry.y() + static_cast<double>(c.y);
+  *position = map_position(slot, frame, trajectory.pose(frame).translation());
   return true;
 }
 
@@ -141,7 +139,8 @@ bool HypothesisPool::consistent(std::uint32_t slot, std::uint32_t query, std::ui
 }
 
 std::size_t HypothesisPool::storage_bytes() const noexcept {
-  return options_.capacity * (sizeof(Hypothesis) + options_.cycle_nodes * sizeof(Correction)) +
+  return options_.capacity * (sizeof(Hypothesis) + sizeof(double) +
+                              options_.cycle_nodes * (sizeof(Correction) + sizeof(std::uint32_t))) +
          options_.cycle_nodes * (2 * sizeof(SE2) + sizeof(Eigen::Matrix3d));
 }
 

@@ -69,13 +69,14 @@ void StageTimingTable::record(std::size_t index, std::uint64_t duration_us,
   }
   stage.allocations += allocations;
   stage.allocating_frames += allocations > 0 ? 1U : 0U;
+  stage.max_allocations = std::max(stage.max_allocations, allocations);
   ++stage.bins[bin_of(duration_us)];
 }
 
 void StageTimingTable::reset() noexcept {
   for (Stage& stage : stages_) {
     stage.count = stage.max_us = stage.total_us = stage.overruns = 0;
-    stage.allocations = stage.allocating_frames = 0;
+    stage.allocations = stage.allocating_frames = stage.max_allocations = 0;
     stage.bins.fill(0);
   }
 }

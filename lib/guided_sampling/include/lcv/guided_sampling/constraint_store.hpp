@@ -4,8 +4,10 @@
 //
 // Contract
 // - Capacity (constraints held) is fixed at init; init makes every allocation. Per constraint
-//   about 20 bytes in the ring, 12 bytes in the pair index (at load <= 0.75), 2 bits in the state
-//   sets; plus 12 bytes per entry of the verified-pair history. storage_bytes() gives the total.
+//   16 bytes in the ring, 8 bytes in the compact probe array (query, match: what a TS/NS probe
+//   reads), 2 bytes of consideration count, about 21 bytes in the pair index (16-byte entries at
+//   load <= 0.75, rounded to a power of two), 2 bits in the state sets; plus about 24 bytes per
+//   entry of the verified-pair history. storage_bytes() gives the total.
 // - add() appends to a ring: when full, the oldest constraint is overwritten (the documented rule:
 //   oldest first), counted in overwritten_count(), and leaves every index and set.
 // - A pair is held at most once: add() of a held pair returns the held constraint instead.
@@ -13,11 +15,13 @@
 //   capacity (init's `verified_history`; size it as K x the frames of the run, e.g. 5 x 50,000),
 //   which outlives the constraint ring; add() refuses a remembered pair, was_verified() asks.
 //   Beyond that history (the oldest verified pairs are forgotten first) the guarantee lapses.
-// - All operations after init are allocation-free and O(1) (select: O(capacity / 32768)).
+// - All operations after init are allocation-free and O(1) (select: O(capacity / 32768);
+//   collect_unverified: O(end - begin)).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "lcv/core/bit_set.hpp"
 #include "lcv/core/fixed_hash_map.hpp"
@@ -46,7 +50,6 @@ struct Constraint {
   std::uint32_t match = 0;  ///< t' < t
   float score = 0.0F;       ///< retrieval score (0 for neighbours)
   std::uint16_t inliers = 0;
-  std::uint16_t times_considered = 0;  ///< times the sampler drew it (saturates at 65535)
   ConstraintOrigin origin = ConstraintOrigin::kRetrieval;
   ConstraintState state = ConstraintState::kUnverified;
 };
@@ -86,6 +89,38 @@ class ConstraintStore {
   void record_verification(ConstraintId id, std::uint32_t inliers, bool matched) noexcept;
   /// Counts one more draw of the constraint by the sampler.
   void count_consideration(ConstraintId id) noexcept;
+  /// Times the sampler drew (or examined in a probe block) the held constraint `id` (saturates
+  /// at 65535). Kept apart from Constraint so that probes write 2 bytes, not a ring line.
+  [[nodiscard]] std::uint32_t times_considered(ConstraintId id) const noexcept {
+    return considered_[slot_of(id)];
+  }
+
+  /// Query / match frame of the held constraint `id`, from the compact probe array (8 bytes per
+  /// constraint) rather than the ring.
+  [[nodiscard]] std::uint32_t query_of(ConstraintId id) const noexcept {
+    return probe_[slot_of(id)].query;
+  }
+  [[nodiscard]] std::uint32_t match_of(ConstraintId id) const noexcept {
+    return probe_[slot_of(id)].match;
+  }
+
+  /// One entry of a probe block: an unverified constraint and its match frame.
+  struct ProbeHit {
+    ConstraintId id = kNone;
+    std::uint32_t match = 0;
+  };
+  /// The unverified constraints of query frame `query` among the held ids [begin, end), in id
+  /// order, into `out` (room for end - begin entries). Reads the compact probe array and the
+  /// unverified set only (one division, then sequential slots). Returns how many were written.
+  /// Precondition: oldest_id() <= begin <= end <= next_id().
+  std::size_t collect_unverified(ConstraintId begin, ConstraintId end, std::uint32_t query,
+                                 ProbeHit* out) const noexcept;
+  /// count_consideration() of each of hits[0, count) except the one with id `except`.
+  void count_considerations(const ProbeHit* hits, std::size_t count, ConstraintId except) noexcept;
+  /// Asks the cache for what collect_unverified(begin, end, ...) will read (the probe entries and
+  /// consideration counts of the held ids [begin, end)), so that the next probe block's memory
+  /// traffic overlaps the current block's work. No effect on the contents.
+  void prefetch_block(ConstraintId begin, ConstraintId end) const noexcept;
 
   [[nodiscard]] std::size_t unverified_count() const noexcept { return unverified_.count(); }
   [[nodiscard]] std::size_t matched_count() const noexcept { return matched_.count(); }
@@ -115,12 +150,20 @@ class ConstraintStore {
   [[nodiscard]] ConstraintId id_of_slot(std::size_t slot) const noexcept;
   void remember_verified(std::uint64_t key) noexcept;
 
+  // What a probe reads, parallel to the ring by slot: 8 bytes per constraint.
+  struct ProbeEntry {
+    std::uint32_t query = 0;
+    std::uint32_t match = 0;
+  };
+
   RingBuffer<Constraint> ring_;
-  FixedHashMap<ConstraintId> held_pairs_;      // pair key -> id, for held constraints
-  BitSet unverified_;                          // by ring slot
-  BitSet matched_;                             // by ring slot
-  RingBuffer<std::uint64_t> verified_keys_;    // history of verified pair keys, oldest first
-  FixedHashMap<std::uint8_t> verified_pairs_;  // the same keys, for lookup
+  std::unique_ptr<ProbeEntry[]> probe_;          // by ring slot
+  std::unique_ptr<std::uint16_t[]> considered_;  // by ring slot: times considered
+  FixedHashMap<ConstraintId> held_pairs_;        // pair key -> id, for held constraints
+  BitSet unverified_;                            // by ring slot
+  BitSet matched_;                               // by ring slot
+  RingBuffer<std::uint64_t> verified_keys_;      // history of verified pair keys, oldest first
+  FixedHashMap<std::uint8_t> verified_pairs_;    // the same keys, for lookup
   std::uint64_t refused_verified_ = 0;
 };
 

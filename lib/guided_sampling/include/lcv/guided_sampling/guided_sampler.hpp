@@ -20,19 +20,25 @@
 // - init() allocates everything; step() allocates nothing (tests/guided_sampling prove it over
 //   thousands of frames with every ring wrapped) — provided the Verifier and CycleSolver do not.
 // - Worst-case work of step() is bounded by constants of the configuration, not by the length of
-//   the run: N_t insertions, K draws of at most probe_limit probes each, weight_checks_per_frame
-//   checks, one hypothesis per window (a solve of cycle_nodes nodes, plus a rank update over M).
+//   the run: N_t insertions; at most 2K draws of at most probe_limit probes each (a TS probe
+//   block reads at most 2 N_t + 1 entries of 8 bytes, and one block per draw is read ahead);
+//   weight_checks_per_frame weight checks (each reads one sequential matched-log entry and the
+//   hypothesis' own node table, never the trajectory); one hypothesis per window (a solve of
+//   cycle_nodes nodes, plus RankedIndex insert/remove, O(M) moves of 4-byte entries). StepReport
+//   counts the work (blocks_probed, constraints_scanned, consistency_checks, weight_checks).
+//   Memory traffic is kept to compact arrays (see constraint_store.hpp) and the TS probe blocks
+//   are pipelined so that their cache misses overlap (docs/guided_sampling.md, cost per frame).
 // - Deterministic: one Pcg32 seeded by `seed` makes every random choice.
 // - Time: lib/ reads no clock. When `clock` is set, step() measures the time spent inside the
 //   verifier and the cycle solver so that the caller can report the engine's own cost.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 
 #include "lcv/core/random.hpp"
-#include "lcv/core/ring_buffer.hpp"
 #include "lcv/core/status.hpp"
 #include "lcv/core/verifier.hpp"
 #include "lcv/geometry/se2.hpp"
@@ -106,6 +112,11 @@ struct StepReport {
   std::uint32_t hypothesis_slot = VerificationRecord::kNoHypothesis;
   std::uint64_t verifier_us = 0;  ///< time inside the verifier (when a clock is set)
   std::uint64_t solve_us = 0;     ///< time inside the cycle solver (when a clock is set)
+  // The engine's own work this frame (each bounded by the configuration, see the contract).
+  std::uint32_t blocks_probed = 0;        ///< TS blocks and NS matched constraints probed
+  std::uint32_t constraints_scanned = 0;  ///< probe entries read (TS blocks)
+  std::uint32_t consistency_checks = 0;   ///< consistency tests of TS / NS draws
+  std::uint32_t weight_checks = 0;        ///< importance-weight consistency tests
 };
 
 /// Counters over the whole run.
@@ -179,11 +190,38 @@ class GuidedSampler {
   HypothesisPool pool_;
   RankedIndex times_sampled_;  // BF: least sampled at rank 0
   RankedIndex weights_;        // DF: upper half at the top ranks
-  struct MatchedPair {
+  // The matched log: the latest matched pairs, for the importance weights, with the odometry
+  // positions of both frames so that a weight check reads one sequential entry and the
+  // hypothesis' own corrections, never the trajectory. Storage a power of two (a mask per
+  // look-up); it holds the last matched_log_capacity entries.
+  struct MatchedEntry {
     std::uint32_t query = 0;
     std::uint32_t match = 0;
+    double query_x = 0.0;
+    double query_y = 0.0;
+    double match_x = 0.0;
+    double match_y = 0.0;
   };
-  RingBuffer<MatchedPair> matched_log_;  // every matched pair, for the importance weights
+  [[nodiscard]] std::uint64_t matched_oldest() const noexcept {
+    return matched_next_ - std::min(matched_next_, matched_capacity_);
+  }
+  void push_matched(std::uint32_t query, std::uint32_t match) noexcept;
+  std::unique_ptr<MatchedEntry[]> matched_log_;
+  std::uint64_t matched_mask_ = 0;
+  std::uint64_t matched_capacity_ = 0;
+  std::uint64_t matched_next_ = 0;
+  // A TS probe block: its seed, the window [begin, end) around it and its unverified
+  // constraints of the seed's query frame.
+  struct ProbeBlock {
+    ConstraintId seed = ConstraintStore::kNone;
+    std::uint32_t query = 0;
+    std::size_t count = 0;
+    ConstraintStore::ProbeHit* hits = nullptr;
+  };
+  void prefetch_block(ConstraintId seed) const noexcept;
+  void collect_block(ConstraintId seed, ProbeBlock* block) noexcept;
+  std::unique_ptr<ConstraintStore::ProbeHit[]> probe_hits_;  // two TS blocks, 2 N_t + 1 each
+  double squared_threshold_ = 0.0;                           // T_p^2
   std::unique_ptr<VerificationRecord[]> records_;
   std::unique_ptr<ConstraintId[]> frame_constraints_;  // this frame's retrieval constraints
   std::size_t frame_constraint_count_ = 0;

@@ -17,7 +17,8 @@
 // so evaluating p(t, h) costs O(1), and so does the consistency test ||p(t,h) - p(t',h)|| < T_p of
 // a constraint (t, t'). The consistency matrix is never materialised (see docs/guided_sampling.md).
 //
-// Memory: M hypotheses x (C x 16 + 48) bytes; the trajectory 32 bytes per frame held.
+// Memory: M hypotheses x (C x 20 + 32) bytes; the trajectory 32 bytes per frame held (rounded up
+// to a power of two frames).
 // init allocates everything; no later call allocates.
 #pragma once
 
@@ -33,7 +34,9 @@
 namespace lcv {
 
 /// Odometry poses X_t (X_0 = identity) and travelled distance per frame, for the last
-/// `capacity` frames.
+/// `capacity` frames. Storage is rounded up to a power of two so that a look-up is a mask, not a
+/// division (the consistency tests make thousands per frame); contains() still holds exactly the
+/// last `capacity` frames.
 class OdometryTrajectory {
  public:
   Status init(std::size_t capacity);
@@ -41,24 +44,36 @@ class OdometryTrajectory {
   /// ignores `motion`).
   void append(const SE2& motion) noexcept;
 
-  [[nodiscard]] bool contains(std::uint32_t frame) const noexcept { return ring_.contains(frame); }
+  [[nodiscard]] bool contains(std::uint32_t frame) const noexcept {
+    return frame < next_ && next_ - frame <= capacity_;
+  }
   /// Precondition: contains(frame).
-  [[nodiscard]] const SE2& pose(std::uint32_t frame) const noexcept { return ring_.at(frame).pose; }
+  [[nodiscard]] const SE2& pose(std::uint32_t frame) const noexcept { return entry(frame).pose; }
   /// Distance travelled from frame 0 to `frame`. Precondition: contains(frame).
   [[nodiscard]] double distance(std::uint32_t frame) const noexcept {
-    return ring_.at(frame).distance;
+    return entry(frame).distance;
+  }
+  /// Asks the cache for the entry of `frame` ahead of its use (any frame; no effect otherwise).
+  void prefetch(std::uint32_t frame) const noexcept {
+    __builtin_prefetch(&entries_[frame & mask_]);
   }
   [[nodiscard]] std::uint32_t frame_count() const noexcept {
-    return static_cast<std::uint32_t>(ring_.next_sequence());
+    return static_cast<std::uint32_t>(next_);
   }
-  [[nodiscard]] std::size_t storage_bytes() const noexcept { return ring_.storage_bytes(); }
+  [[nodiscard]] std::size_t storage_bytes() const noexcept { return (mask_ + 1) * sizeof(Entry); }
 
  private:
   struct Entry {
     SE2 pose;
     double distance = 0.0;
   };
-  RingBuffer<Entry> ring_;
+  [[nodiscard]] const Entry& entry(std::uint32_t frame) const noexcept {
+    return entries_[frame & mask_];
+  }
+  std::unique_ptr<Entry[]> entries_;
+  std::uint64_t mask_ = 0;
+  std::uint64_t capacity_ = 0;
+  std::uint64_t next_ = 0;
 };
 
 /// Solves the cycle of one hypothesis: a chain of `count` SE(2) nodes (node 0 fixed) with odometry
@@ -112,6 +127,23 @@ class HypothesisPool {
   [[nodiscard]] bool consistent(std::uint32_t slot, std::uint32_t query, std::uint32_t match,
                                 const OdometryTrajectory& trajectory,
                                 double threshold) const noexcept;
+  /// p(frame, h) from the odometry position of `frame` (what position() computes, without the
+  /// trajectory look-up). Precondition: the hypothesis in `slot` was built.
+  [[nodiscard]] Eigen::Vector2d map_position(std::uint32_t slot, std::uint32_t frame,
+                                             const Eigen::Vector2d& odometry) const noexcept {
+    const Hypothesis& hypothesis = hypotheses_[slot];
+    if (frame < hypothesis.match) {
+      return odometry;
+    }
+    const std::size_t k =
+        frame >= hypothesis.query ? options_.cycle_nodes - 1 : node_of(slot, frame);
+    const Correction& c = corrections_[static_cast<std::size_t>(slot) * options_.cycle_nodes + k];
+    const double cosine = static_cast<double>(c.cosine);
+    const double sine = static_cast<double>(c.sine);
+    return Eigen::Vector2d(cosine * odometry.x() - sine * odometry.y() + static_cast<double>(c.x),
+                           sine * odometry.x() + cosine * odometry.y() + static_cast<double>(c.y));
+  }
+  [[nodiscard]] bool valid(std::uint32_t slot) const noexcept { return hypotheses_[slot].valid; }
 
   [[nodiscard]] Hypothesis& at(std::uint32_t slot) noexcept { return hypotheses_[slot]; }
   [[nodiscard]] const Hypothesis& at(std::uint32_t slot) const noexcept {
@@ -131,12 +163,30 @@ class HypothesisPool {
     float cosine = 1.0F;
     float sine = 0.0F;
   };
-  [[nodiscard]] std::size_t node_of(const Hypothesis& hypothesis,
-                                    std::uint32_t frame) const noexcept;
+  // Largest k with node_frame(k) <= frame, for match <= frame < query: an estimate from the
+  // node spacing, corrected on the node-frame table (no division).
+  [[nodiscard]] std::size_t node_of(std::uint32_t slot, std::uint32_t frame) const noexcept {
+    const Hypothesis& hypothesis = hypotheses_[slot];
+    const std::uint32_t* frames =
+        node_frames_.get() + static_cast<std::size_t>(slot) * options_.cycle_nodes;
+    const std::size_t last = options_.cycle_nodes - 1;
+    auto k =
+        static_cast<std::size_t>(static_cast<double>(frame - hypothesis.match) * node_scale_[slot]);
+    k = k < last ? k : last;
+    while (k < last && frames[k + 1] <= frame) {
+      ++k;
+    }
+    while (k > 0 && frames[k] > frame) {
+      --k;
+    }
+    return k;
+  }
 
   HypothesisOptions options_;
   std::unique_ptr<Hypothesis[]> hypotheses_;
-  std::unique_ptr<Correction[]> corrections_;  // capacity x cycle_nodes
+  std::unique_ptr<Correction[]> corrections_;     // capacity x cycle_nodes
+  std::unique_ptr<std::uint32_t[]> node_frames_;  // capacity x cycle_nodes: node_frame(k)
+  std::unique_ptr<double[]> node_scale_;          // per slot: (C - 1) / (query - match)
   // Solve workspaces, sized once.
   std::unique_ptr<SE2[]> node_odometry_;
   std::unique_ptr<SE2[]> node_solved_;

@@ -59,6 +59,10 @@ class StageTimingTable {
   [[nodiscard]] std::uint64_t allocations(std::size_t index) const noexcept {
     return stages_[index].allocations;
   }
+  /// Most allocations of one record() (one frame) — the bound the report states.
+  [[nodiscard]] std::uint64_t max_allocations(std::size_t index) const noexcept {
+    return stages_[index].max_allocations;
+  }
   /// Frames in which the stage allocated at least once.
   [[nodiscard]] std::uint64_t allocating_frames(std::size_t index) const noexcept {
     return stages_[index].allocating_frames;
@@ -81,6 +85,7 @@ class StageTimingTable {
     std::uint64_t overruns = 0;
     std::uint64_t allocations = 0;
     std::uint64_t allocating_frames = 0;
+    std::uint64_t max_allocations = 0;
     std::array<std::uint32_t, kBins> bins{};
   };
   std::array<Stage, kMaxStages> stages_{};
