@@ -35,7 +35,13 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   sim.route.block_metres = 60.0;
   sim.route.corner_radius_m = 8.0;
   sim.route.metres_per_frame = 0.4;
+#if defined(LCV_SHORT_SIMULATION)
+  constexpr bool kWholeDrive = false;  // sanitizer build: see tests/pipeline/CMakeLists.txt
+  sim.route.frames = 300;
+#else
+  constexpr bool kWholeDrive = true;
   sim.route.frames = 700;
+#endif
   sim.bayer = BayerPattern::kNone;
   port::SimCamera camera(sim);
   port::CameraOptions camera_options;
@@ -96,6 +102,17 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   const double true_travel = 0.4 * static_cast<double>(sim.route.frames - 1);
   EXPECT_NEAR(travelled, true_travel, 0.05 * true_travel);
 
+  // Nothing but the odometry stage (OpenCV's ORB) allocated.
+  const StageTimingTable& timing = pipeline.timing();
+  for (std::size_t s = 0; s < timing.stage_count(); ++s) {
+    const auto stage = static_cast<PipelineStage>(s);
+    if (stage != PipelineStage::kOdometry && stage != PipelineStage::kFrame) {
+      EXPECT_EQ(timing.allocations(s), 0U) << timing.name(s);
+    }
+  }
+  if (!kWholeDrive) {
+    return;  // no revisit yet in the first 300 frames
+  }
   // Exactly K verifications once the first lap has given retrieval something to propose.
   EXPECT_GE(frames_with_k, 100U);
 
@@ -133,15 +150,6 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   const double ate_corrected = trajectory_rms_error(truth, corrected, true);
   std::printf("ATE odometry %.3f m, corrected %.3f m\n", ate_odometry, ate_corrected);
   EXPECT_LT(ate_corrected, ate_odometry);
-
-  // Nothing but the odometry stage (OpenCV's ORB) allocated.
-  const StageTimingTable& timing = pipeline.timing();
-  for (std::size_t s = 0; s < timing.stage_count(); ++s) {
-    const auto stage = static_cast<PipelineStage>(s);
-    if (stage != PipelineStage::kOdometry && stage != PipelineStage::kFrame) {
-      EXPECT_EQ(timing.allocations(s), 0U) << timing.name(s);
-    }
-  }
 }
 
 }  // namespace
