@@ -7,9 +7,11 @@ lcv_add_test(lcv_test_pipeline
   LIBRARIES lcv::pipeline lcv::port_sim lcv::evaluation)
 target_compile_definitions(lcv_test_pipeline PRIVATE
                            LCV_DEFAULT_VOCABULARY="${LCV_DEFAULT_VOCABULARY}")
-# Under the sanitizers (Debug, ~50x slower) the simulated drive is cut to its first 300 frames:
-# the same code paths for memory errors; the loop and ATE assertions need the whole 700-frame drive
-# and run in the host and aarch64 builds.
-if(LCV_SANITIZE)
+# Under the sanitizers (Debug, ~25x slower) and under qemu-aarch64 (~50x slower) the simulated
+# drive is cut to its first 300 frames: the same code paths (memory errors, the ARM build's
+# arithmetic); the loop and ATE assertions need the whole 700-frame drive and run in the host
+# Release build (the aarch64 demo still runs the simulated campus end to end under qemu:
+# FirmwareDemo.SimulatedCampus).
+if(LCV_SANITIZE OR CMAKE_CROSSCOMPILING)
   target_compile_definitions(lcv_test_pipeline PRIVATE LCV_SHORT_SIMULATION=1)
 endif()

@@ -36,7 +36,7 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   sim.route.corner_radius_m = 8.0;
   sim.route.metres_per_frame = 0.4;
 #if defined(LCV_SHORT_SIMULATION)
-  constexpr bool kWholeDrive = false;  // sanitizer build: see tests/pipeline/CMakeLists.txt
+  constexpr bool kWholeDrive = false;  // sanitizer or emulated build: tests/pipeline/CMakeLists.txt
   sim.route.frames = 300;
 #else
   constexpr bool kWholeDrive = true;
