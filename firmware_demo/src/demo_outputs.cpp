@@ -367,7 +367,8 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
       first = false;
     }
   }
-  std::fprintf(out, "%s\"outside_pipeline\": %lld},\n", first ? "" : ", ",
+  std::fprintf(out, "%s\"progress_line\": %llu, \"outside_pipeline\": %lld},\n", first ? "" : ", ",
+               static_cast<unsigned long long>(counters.progress_allocations),
                static_cast<long long>(counters.allocations_outside_pipeline));
   const PipelineStatistics& statistics = pipeline.statistics();
   std::fprintf(out, "  \"verifications\": %llu,\n",

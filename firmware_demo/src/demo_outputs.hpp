@@ -39,8 +39,9 @@ struct RunCounters {
   std::uint64_t decode_corrupt = 0;
   double deadline_ms = 100.0;
   std::uint64_t deadline_misses = 0;
-  std::int64_t allocations_after_init = -1;  ///< -1: not counted in this build
-  std::int64_t allocations_outside_pipeline = -1;
+  std::int64_t allocations_after_init = -1;        ///< -1: not counted in this build
+  std::int64_t allocations_outside_pipeline = -1;  ///< camera and demo, progress line excluded
+  std::uint64_t progress_allocations = 0;          ///< inside the progress line's printf
   double map_solve_ms = 0.0;
   int map_iterations = 0;
   double wall_seconds = 0.0;

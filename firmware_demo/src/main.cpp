@@ -411,6 +411,9 @@ int main(int argc, char** argv) {
       verifications.push_back({record.query, record.match, record.inliers});
     }
     if (!arguments.quiet && frames.size() % progress_every == 0) {
+#if defined(LCV_COUNT_ALLOCATIONS)
+      const std::uint64_t before_progress = count_allocations(nullptr);
+#endif
       const lcv::StageTimingTable& timing = pipeline.timing();
       const auto f = static_cast<std::size_t>(lcv::PipelineStage::kFrame);
       std::fprintf(stderr,
@@ -420,6 +423,10 @@ int main(int argc, char** argv) {
                    timing.quantile_us(f, 0.5) / 1000.0, timing.quantile_us(f, 0.99) / 1000.0,
                    static_cast<double>(timing.max_us(f)) / 1000.0, pipeline.loop_count(),
                    static_cast<unsigned long long>(counters.deadline_misses));
+#if defined(LCV_COUNT_ALLOCATIONS)
+      // glibc's printf of floating-point values allocates now and then: counted apart.
+      counters.progress_allocations += count_allocations(nullptr) - before_progress;
+#endif
     }
     if (arguments.realtime) {
       const std::uint64_t elapsed = clock.now_us() - t0;
@@ -428,14 +435,15 @@ int main(int argc, char** argv) {
       }
     }
   }
-  counters.rss_after_loop_kb = resident_kb("VmRSS");
-  counters.rss_peak_kb = resident_kb("VmHWM");
 #if defined(LCV_COUNT_ALLOCATIONS)
   counters.allocations_after_init = static_cast<std::int64_t>(loop_guard.allocations());
   const auto pipeline_allocations = static_cast<std::int64_t>(
       pipeline.timing().allocations(static_cast<std::size_t>(lcv::PipelineStage::kFrame)));
-  counters.allocations_outside_pipeline = counters.allocations_after_init - pipeline_allocations;
+  counters.allocations_outside_pipeline = counters.allocations_after_init - pipeline_allocations -
+                                          static_cast<std::int64_t>(counters.progress_allocations);
 #endif
+  counters.rss_after_loop_kb = resident_kb("VmRSS");  // after the count: reading it allocates
+  counters.rss_peak_kb = resident_kb("VmHWM");
   const lcv::port::CameraStatistics camera_statistics = source.camera->statistics();
   counters.camera_frames = camera_statistics.frames;
   counters.camera_dropped = camera_statistics.dropped;
@@ -479,10 +487,15 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(timing.allocations(s)));
   }
   std::printf(
-      "  deadline %.1f ms: %llu misses; allocations after init %lld (outside the pipeline "
-      "%lld)\n",
+      "  deadline %.1f ms: %llu misses; allocations after init %lld: odometry (OpenCV ORB) %llu, "
+      "at most %llu per frame; progress line %llu; elsewhere %lld\n",
       counters.deadline_ms, static_cast<unsigned long long>(counters.deadline_misses),
       static_cast<long long>(counters.allocations_after_init),
+      static_cast<unsigned long long>(
+          timing.allocations(static_cast<std::size_t>(lcv::PipelineStage::kOdometry))),
+      static_cast<unsigned long long>(
+          timing.max_allocations(static_cast<std::size_t>(lcv::PipelineStage::kOdometry))),
+      static_cast<unsigned long long>(counters.progress_allocations),
       static_cast<long long>(counters.allocations_outside_pipeline));
   std::printf(
       "  loops verified %llu, given to the map %zu, kept by the map %zu; map solve %.1f ms "
