@@ -111,10 +111,11 @@ Status Pipeline::init(const PipelineOptions& options) {
   const std::size_t point_count =
       config.frame_store_capacity * std::size_t{config.odometry.features.max_features};
   points_.reset(new (std::nothrow) Eigen::Vector3f[point_count]);
-  map_candidates_.reset(new (std::nothrow)
-                            std::uint32_t[config.sampler_options.pairs_per_frame +
-                                          config.sampler_options.candidates_per_frame]);
-  if (!points_ || !map_candidates_) {
+  frame_loop_capacity_ = static_cast<std::uint32_t>(config.sampler_options.pairs_per_frame +
+                                                    config.sampler_options.candidates_per_frame);
+  map_candidates_.reset(new (std::nothrow) std::uint32_t[frame_loop_capacity_]);
+  frame_loops_.reset(new (std::nothrow) LoopRecord[frame_loop_capacity_]);
+  if (!points_ || !map_candidates_ || !frame_loops_) {
     return Status::error(StatusCode::kCapacityExceeded, "pipeline: out of memory at init");
   }
   LoopPoseOptions loop_pose = config.loop_pose;
@@ -288,30 +289,29 @@ Status Pipeline::process(const RawFrame& raw, FrameResult* result) noexcept {
 void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
                                 FrameResult* out) noexcept {
   const PipelineConfig& config = options_.config;
+  // This frame's verified-matched loops, in a scratch array: the map takes them whether or not
+  // the loop log still has room.
+  std::uint32_t count = 0;
   std::uint32_t candidates = 0;
-  for (std::size_t n = 0; n < report.verification_count; ++n) {
+  for (std::size_t n = 0; n < report.verification_count && count < frame_loop_capacity_; ++n) {
     const VerificationRecord& record = report.verifications[n];
     if (!record.matched) {
       continue;
     }
     ++out->matched;
     ++statistics_.loops_verified;
-    if (loop_count_ >= loop_capacity_) {
-      ++statistics_.loops_dropped;
-      continue;
-    }
-    loops_[loop_count_] = LoopRecord{
+    frame_loops_[count] = LoopRecord{
         record.query, record.match, record.inliers, frame, LoopRecord::kNotInMap, 0, false, SE2()};
     if (record.inliers >= config.map_min_inliers) {
-      map_candidates_[candidates++] = static_cast<std::uint32_t>(loop_count_);
+      map_candidates_[candidates++] = count;
     }
-    ++loop_count_;
+    ++count;
   }
   // The strongest first (insertion sort of at most K entries; ties: verification order).
   for (std::uint32_t a = 1; a < candidates; ++a) {
     const std::uint32_t moving = map_candidates_[a];
     std::uint32_t b = a;
-    while (b > 0 && loops_[map_candidates_[b - 1]].inliers < loops_[moving].inliers) {
+    while (b > 0 && frame_loops_[map_candidates_[b - 1]].inliers < frame_loops_[moving].inliers) {
       map_candidates_[b] = map_candidates_[b - 1];
       --b;
     }
@@ -319,7 +319,7 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
   }
   const std::size_t max_features = config.odometry.features.max_features;
   for (std::uint32_t c = 0; c < candidates; ++c) {
-    LoopRecord& loop = loops_[map_candidates_[c]];
+    LoopRecord& loop = frame_loops_[map_candidates_[c]];
     const std::size_t map_index = map_.loop_count();
     bool added = false;
     if (!config.metric_loops) {
@@ -350,6 +350,16 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
     if (added) {
       loop.map_index = static_cast<std::uint32_t>(map_index);
       ++statistics_.loops;
+    } else if (!config.metric_loops || loop.has_pose) {
+      ++statistics_.loops_dropped;  // the map is full
+    }
+  }
+  // The log keeps the first map.max_loops of them (for the outputs); the rest are counted.
+  for (std::uint32_t n = 0; n < count; ++n) {
+    if (loop_count_ < loop_capacity_) {
+      loops_[loop_count_++] = frame_loops_[n];
+    } else {
+      ++statistics_.loops_not_logged;
     }
   }
 }

@@ -130,7 +130,8 @@ struct PipelineStatistics {
   std::uint64_t loops = 0;           ///< of them given to the map (inliers >= map.min_inliers)
   std::uint64_t loop_poses_estimated = 0;
   std::uint64_t loop_poses_failed = 0;  ///< too few 3D inliers: kept out of the map
-  std::uint64_t loops_dropped = 0;      ///< beyond the loop log's or the map's capacity
+  std::uint64_t loops_dropped = 0;      ///< beyond the map's capacity
+  std::uint64_t loops_not_logged = 0;   ///< beyond the loop log (still given to the map)
   std::uint64_t frame_store_overwritten = 0;
   std::uint64_t database_evicted = 0;
 };
@@ -161,7 +162,8 @@ class Pipeline {
   /// Travelled distance (m) at frame t.
   [[nodiscard]] double travelled(std::uint32_t frame) const noexcept;
 
-  /// Verified-matched loops, in order (at most map.max_loops are logged).
+  /// Verified-matched loops, in order: the first map.max_loops are logged (the map takes later
+  /// ones all the same; statistics().loops_not_logged counts them).
   [[nodiscard]] std::size_t loop_count() const noexcept { return loop_count_; }
   [[nodiscard]] const LoopRecord& loop(std::size_t index) const noexcept { return loops_[index]; }
   /// Loop `index` is in the map and its robust weight after the last solve_map() is >= 0.5.
@@ -230,6 +232,8 @@ class Pipeline {
   std::unique_ptr<Eigen::Vector3f[]> points_;  // stereo points per stored frame (same ring rule)
   LoopPoseEstimator loop_pose_;
   std::unique_ptr<std::uint32_t[]> map_candidates_;  // this frame's loops for the map
+  std::unique_ptr<LoopRecord[]> frame_loops_;        // this frame's verified-matched loops
+  std::uint32_t frame_loop_capacity_ = 0;
   PairVerifier verifier_;
   PoseGraphCycleSolver cycle_solver_;
   GuidedSampler sampler_;
