@@ -186,6 +186,14 @@ Evaluation evaluate(const Pipeline& pipeline, const std::vector<FrameLog>& frame
   evaluation.ate_corrected_m = trajectory_rms_error(truth, corrected, true);
   evaluation.ate_odometry_unaligned_m = trajectory_rms_error(truth, odometry, false);
   evaluation.ate_corrected_unaligned_m = trajectory_rms_error(truth, corrected, false);
+  std::vector<SE2> truth_poses(n), odometry_poses(n);
+  for (std::size_t f = 0; f < n; ++f) {
+    truth_poses[f] = truth_in_start_frame(frames, f);
+    odometry_poses[f] = pipeline.odometry_pose(static_cast<std::uint32_t>(f));
+  }
+  const OdometryDrift drift = odometry_drift(truth_poses, odometry_poses);
+  evaluation.odometry_translation_error_pct = drift.translation_percent;
+  evaluation.odometry_rotation_error_deg_per_m = drift.rotation_deg_per_m;
   return evaluation;
 }
 
@@ -386,6 +394,11 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
     std::fprintf(out,
                  "  \"ate_odometry_unaligned_m\": %.3f,\n  \"ate_corrected_unaligned_m\": %.3f,\n",
                  evaluation.ate_odometry_unaligned_m, evaluation.ate_corrected_unaligned_m);
+    std::fprintf(out,
+                 "  \"odometry_translation_error_pct\": %.3f,\n"
+                 "  \"odometry_rotation_error_deg_per_m\": %.5f,\n",
+                 evaluation.odometry_translation_error_pct,
+                 evaluation.odometry_rotation_error_deg_per_m);
     std::fprintf(out,
                  "  \"frames_with_loop_partner\": %llu,\n  \"recall_at_precision_1\": %.4f,\n"
                  "  \"auc\": %.4f,\n",

@@ -61,6 +61,8 @@ struct Evaluation {
   double ate_corrected_m = 0.0;           ///< after rigid alignment
   double ate_odometry_unaligned_m = 0.0;  ///< against the ground truth from its first pose
   double ate_corrected_unaligned_m = 0.0;
+  double odometry_translation_error_pct = 0.0;  ///< KITTI segment metric (odometry_drift)
+  double odometry_rotation_error_deg_per_m = 0.0;
   std::uint64_t frames_with_partner = 0;
   std::uint64_t loops_correct = 0;
   std::uint64_t map_loops_correct = 0;

@@ -510,6 +510,9 @@ int main(int argc, char** argv) {
         evaluation.loop_precision, evaluation.loop_recall, evaluation.map_loop_precision,
         evaluation.ate_odometry_m, evaluation.ate_corrected_m, evaluation.ate_odometry_unaligned_m,
         evaluation.ate_corrected_unaligned_m);
+    std::printf("  odometry drift (KITTI segments 100-800 m): %.2f %% and %.4f deg/m\n",
+                evaluation.odometry_translation_error_pct,
+                evaluation.odometry_rotation_error_deg_per_m);
   }
   std::printf("  camera: %llu frames, %llu dropped, %llu corrupt, %llu timeouts; outputs in %s/\n",
               static_cast<unsigned long long>(counters.camera_frames),

@@ -73,5 +73,36 @@ TEST(TrajectoryError, AlignmentRemovesARigidMotionOnly) {
   EXPECT_EQ(trajectory_rms_error({}, {}, true), 0.0);
 }
 
+// The KITTI devkit's segment metric on a straight 1000 m drive, 1 m per frame: a scale error is
+// its translation error exactly, a constant yaw bias per metre its rotation error exactly, and the
+// segments are the start frames (every 10th) with L = 100..800 m of travel left.
+TEST(OdometryDrift, ScaleAndYawBiasAreMeasuredPerSegmentLength) {
+  std::vector<SE2> truth;
+  std::vector<SE2> scaled;
+  std::vector<SE2> turning;
+  const double bias = 0.0002;  // rad per metre
+  SE2 pose;
+  for (int i = 0; i <= 1000; ++i) {
+    truth.emplace_back(static_cast<double>(i), 0.0, 0.0);
+    scaled.emplace_back(1.03 * i, 0.0, 0.0);
+    turning.push_back(pose);
+    pose = pose.compose(SE2(1.0, 0.0, bias));
+  }
+  const OdometryDrift exact = odometry_drift(truth, truth);
+  EXPECT_EQ(exact.segments, 91U + 81U + 71U + 61U + 51U + 41U + 31U + 21U);
+  EXPECT_NEAR(exact.translation_percent, 0.0, 1e-12);
+  EXPECT_NEAR(exact.rotation_deg_per_m, 0.0, 1e-12);
+  const OdometryDrift scale = odometry_drift(truth, scaled);
+  EXPECT_NEAR(scale.translation_percent, 3.0, 1e-9);
+  EXPECT_NEAR(scale.rotation_deg_per_m, 0.0, 1e-12);
+  const OdometryDrift yaw = odometry_drift(truth, turning);
+  EXPECT_NEAR(yaw.rotation_deg_per_m, bias * 180.0 / 3.14159265358979323846, 1e-9);
+  EXPECT_GT(yaw.translation_percent, 1.0);  // the curve bends away: b L / 2 at length L
+  EXPECT_LT(yaw.translation_percent, 10.0);
+  // Shorter than the shortest segment: nothing measured.
+  const std::vector<SE2> short_drive(truth.begin(), truth.begin() + 50);
+  EXPECT_EQ(odometry_drift(short_drive, short_drive).segments, 0U);
+}
+
 }  // namespace
 }  // namespace lcv

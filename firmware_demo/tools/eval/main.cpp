@@ -465,6 +465,12 @@ int main(int argc, char** argv) {
     corrected_squared += (corrected[f].translation() - truth.translation()).squaredNorm();
   }
   const double ate_odometry = std::sqrt(odometry_squared / frames);
+  // The simulated odometry's drift in the KITTI benchmark's terms, to compare with published VOs.
+  std::vector<lcv::SE2> truth_poses(frames);
+  for (std::uint32_t f = 0; f < frames; ++f) {
+    truth_poses[f] = truth_origin_inverse.compose(route.poses[f]);
+  }
+  const lcv::OdometryDrift drift = lcv::odometry_drift(truth_poses, odometry_poses);
   const double ate_corrected = std::sqrt(corrected_squared / frames);
   std::size_t map_kept = 0, map_kept_correct = 0;
   for (std::size_t l = 0; l < map_loops.size(); ++l) {
@@ -503,6 +509,8 @@ int main(int argc, char** argv) {
       "%.2f m (solve %.1f ms, %d iterations)\n",
       map_loops.size(), map_kept, map_loop_precision, ate_odometry, ate_corrected, map_solve_ms,
       map_summary.iterations);
+  std::printf("  odometry drift (KITTI segments 100-800 m): %.2f %% and %.4f deg/m\n",
+              drift.translation_percent, drift.rotation_deg_per_m);
   std::printf("  memory %zu bytes, allocations after init %lld, constraints overwritten %llu\n",
               sampler.storage_bytes(), static_cast<long long>(allocations_after_init),
               static_cast<unsigned long long>(sampler.constraints().overwritten_count()));
@@ -605,8 +613,11 @@ int main(int argc, char** argv) {
         file,
         "  \"map_loops\": %zu,\n  \"map_loops_kept\": %zu,\n  \"map_loop_precision\": %.6f,\n"
         "  \"ate_odometry_m\": %.4f,\n  \"ate_corrected_m\": %.4f,\n"
-        "  \"map_solve_ms\": %.2f,\n",
-        map_loops.size(), map_kept, map_loop_precision, ate_odometry, ate_corrected, map_solve_ms);
+        "  \"map_solve_ms\": %.2f,\n"
+        "  \"odometry_translation_error_pct\": %.4f,\n"
+        "  \"odometry_rotation_error_deg_per_m\": %.6f,\n",
+        map_loops.size(), map_kept, map_loop_precision, ate_odometry, ate_corrected, map_solve_ms,
+        drift.translation_percent, drift.rotation_deg_per_m);
     std::fprintf(file,
                  "  \"draws\": {\"uniform\": %llu, \"trajectory\": %llu, \"neighbour\": %llu, "
                  "\"fallback_uniform\": %llu, \"newest_first\": %llu, \"exhaustive\": %llu},\n",

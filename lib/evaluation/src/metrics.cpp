@@ -124,4 +124,41 @@ double trajectory_rms_error(const std::vector<Eigen::Vector2d>& truth,
   return std::sqrt(squared / static_cast<double>(n));
 }
 
+OdometryDrift odometry_drift(const std::vector<SE2>& truth, const std::vector<SE2>& estimate,
+                             std::size_t step) {
+  OdometryDrift drift;
+  const std::size_t n = std::min(truth.size(), estimate.size());
+  if (n < 2 || step == 0) {
+    return drift;
+  }
+  std::vector<double> travelled(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) {
+    travelled[i] = travelled[i - 1] + (truth[i].translation() - truth[i - 1].translation()).norm();
+  }
+  double translation_sum = 0.0;
+  double rotation_sum = 0.0;
+  for (std::size_t first = 0; first < n; first += step) {
+    for (int length_index = 1; length_index <= 8; ++length_index) {
+      const double length = 100.0 * length_index;
+      const auto end = std::lower_bound(travelled.begin() + static_cast<std::ptrdiff_t>(first),
+                                        travelled.end(), travelled[first] + length);
+      if (end == travelled.end()) {
+        break;
+      }
+      const auto last = static_cast<std::size_t>(end - travelled.begin());
+      const SE2 error =
+          estimate[first].between(estimate[last]).between(truth[first].between(truth[last]));
+      translation_sum += error.translation().norm() / length;
+      rotation_sum += std::abs(error.angle()) / length;
+      ++drift.segments;
+    }
+  }
+  if (drift.segments > 0) {
+    const double segments = static_cast<double>(drift.segments);
+    drift.translation_percent = 100.0 * translation_sum / segments;
+    drift.rotation_deg_per_m = rotation_sum / segments * 180.0 / 3.14159265358979323846;
+  }
+  return drift;
+}
+
 }  // namespace lcv

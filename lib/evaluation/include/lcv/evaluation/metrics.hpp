@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "lcv/geometry/se2.hpp"
+
 namespace lcv {
 
 struct VerifiedPair {
@@ -60,5 +62,22 @@ struct PrecisionRecallSummary {
 /// VI-A, as `evo_ape --align` computes it. Without: the plain RMS (both in the same frame).
 [[nodiscard]] double trajectory_rms_error(const std::vector<Eigen::Vector2d>& truth,
                                           const std::vector<Eigen::Vector2d>& estimate, bool align);
+
+/// Odometry drift as the KITTI odometry benchmark measures it (A. Geiger et al., "Are we ready for
+/// autonomous driving?", CVPR 2012, section 3.2; its devkit's evaluate_odometry): for every start
+/// frame (every `step` frames) and every segment length L = 100, 200, ..., 800 m of true travel,
+/// the relative-pose error E = (estimate_a^-1 estimate_b)^-1 (truth_a^-1 truth_b) between the
+/// start and the first frame L metres further; translation error |t(E)| / L, rotation error
+/// |angle(E)| / L, averaged over all segments. Planar poses (our pose graph's SE(2)); on the
+/// KITTI devkit's 3D poses of a ground vehicle the figures differ only by the small roll/pitch.
+/// Published for comparison (KITTI leaderboard): VISO2-S (libviso2 stereo, B. Kitt et al. 2010)
+/// 2.44 % and 0.0114 deg/m.
+struct OdometryDrift {
+  double translation_percent = 0.0;  ///< mean |t(E)| / L, in % of the segment length
+  double rotation_deg_per_m = 0.0;   ///< mean |angle(E)| / L
+  std::uint64_t segments = 0;        ///< 0 when the run is shorter than 100 m
+};
+[[nodiscard]] OdometryDrift odometry_drift(const std::vector<SE2>& truth,
+                                           const std::vector<SE2>& estimate, std::size_t step = 10);
 
 }  // namespace lcv
