@@ -143,16 +143,19 @@ TEST(GuidedSampler, StepsAllocateNothingWithEveryRingWrapped) {
 TEST(GuidedSampler, PerFrameWorkIsBoundedByTheConfiguration) {
   // The work counters of StepReport never exceed the configuration's bounds, whatever the length
   // of the run: 2K draws of at most probe_limit probes (plus one block looked ahead per draw),
-  // blocks of at most 2 N_t + 1 constraints,
-  // weight_checks_per_frame weight checks.
+  // blocks of at most 2 N_t + 1 constraints, weight_checks_per_frame weight checks less
+  // weight_checks_per_block per block probed (at least weight_checks_minimum).
   for (const int setting : {7, 12}) {
     lcv::test::LinearCycleSolver solver;
     lcv::GuidedSampler sampler;
     lcv::GuidedSamplerOptions options = small_options(setting);
     options.probe_limit = 8;
     options.weight_checks_per_frame = 300;
+    options.weight_checks_per_block = 10;
+    options.weight_checks_minimum = 40;
     ASSERT_TRUE(sampler.init(options, &solver).ok());
     std::uint64_t weight_checks = 0;
+    std::uint32_t frames_yielding = 0;  // frames whose draws' blocks cut the weight budget
     std::uint32_t most_blocks = 0;
     std::uint32_t most_weight_checks = 0;
     run(sampler, 2500, [&](const lcv::StepReport& report) {
@@ -162,13 +165,22 @@ TEST(GuidedSampler, PerFrameWorkIsBoundedByTheConfiguration) {
                                                 (2 * options.candidates_per_frame + 1));
       ASSERT_LE(report.consistency_checks, report.constraints_scanned + report.blocks_probed);
       ASSERT_LE(report.weight_checks, options.weight_checks_per_frame);
+      const std::size_t yielded = options.weight_checks_per_block * report.blocks_probed;
+      const std::size_t budget = std::max<std::size_t>(
+          options.weight_checks_minimum, yielded < options.weight_checks_per_frame
+                                             ? options.weight_checks_per_frame - yielded
+                                             : 0);
+      ASSERT_LE(report.weight_checks, budget);
+      frames_yielding += report.weight_checks == budget && budget < 300 ? 1U : 0U;
       weight_checks += report.weight_checks;
       most_blocks = std::max(most_blocks, report.blocks_probed);
       most_weight_checks = std::max(most_weight_checks, report.weight_checks);
     });
     EXPECT_EQ(weight_checks, sampler.statistics().weight_checks);
     EXPECT_GT(most_blocks, 0U);  // the counters count
-    EXPECT_EQ(most_weight_checks, options.weight_checks_per_frame) << "the budget was reached";
+    EXPECT_GT(most_weight_checks, options.weight_checks_minimum);
+    // The budget was reached, and it was the one the draws' blocks cut.
+    EXPECT_GT(frames_yielding, 0U);
   }
 }
 

@@ -428,7 +428,12 @@ void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
 
 void GuidedSampler::update_weights() noexcept {
   const std::size_t slots = next_free_slot_;
-  std::size_t budget = options_.weight_checks_per_frame;
+  // The budget left by this frame's draws (see GuidedSamplerOptions::weight_checks_per_block).
+  const std::size_t yielded = options_.weight_checks_per_block * report_.blocks_probed;
+  std::size_t budget =
+      options_.weight_checks_per_frame > yielded ? options_.weight_checks_per_frame - yielded : 0;
+  budget =
+      std::max(budget, std::min(options_.weight_checks_minimum, options_.weight_checks_per_frame));
   const std::uint64_t log_begin = matched_oldest();
   const std::uint64_t log_end = matched_next_;
   std::uint64_t backlog = 0;

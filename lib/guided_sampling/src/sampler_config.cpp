@@ -59,6 +59,13 @@ void declare_guided_sampler_config(ConfigSchema* schema, GuidedSamplerConfig* co
   schema->add_integer<std::size_t>("guided_sampling.weight_checks_per_frame",
                                    &o.weight_checks_per_frame, d.weight_checks_per_frame, 0,
                                    100000000, "importance-weight consistency checks per frame");
+  schema->add_integer<std::size_t>(
+      "guided_sampling.weight_checks_per_block", &o.weight_checks_per_block,
+      d.weight_checks_per_block, 0, 100000,
+      "weight checks a frame gives up per block its TS / NS draws probed");
+  schema->add_integer<std::size_t>("guided_sampling.weight_checks_minimum",
+                                   &o.weight_checks_minimum, d.weight_checks_minimum, 0, 100000000,
+                                   "weight checks every frame spends at least");
   schema->add_integer<std::size_t>("guided_sampling.matched_log_capacity", &o.matched_log_capacity,
                                    d.matched_log_capacity, 1, 100000000,
                                    "matched constraints the importance weights count");

@@ -11,7 +11,8 @@
 //   3. verifies K constraints through the Verifier (fewer only when fewer unverified pairs exist);
 //      matched iff inliers >= TH; sample counts and the matched log update after each verification;
 //   4. spends at most weight_checks_per_frame consistency checks bringing the importance weights
-//      (matched constraints consistent with each hypothesis) up to date;
+//      (matched constraints consistent with each hypothesis) up to date — fewer when the draws
+//      probed many blocks (weight_checks_per_block each), never fewer than weight_checks_minimum;
 //   5. at the last frame of every window of W frames, builds one hypothesis from the window's
 //      best-scoring constraint (solving its cycle with the CycleSolver), replacing, when the pool
 //      is full, the hypothesis of lowest importance weight (the oldest among equals).
@@ -69,7 +70,12 @@ struct GuidedSamplerOptions {
   HypothesisOptions hypotheses;               ///< M, cycle nodes, odometry noise model
   std::size_t probe_limit = 64;  ///< TS / NS: rejection-sampling probes (blocks) per draw
   std::size_t weight_checks_per_frame = 4096;  ///< importance-weight consistency checks per frame
-  std::size_t matched_log_capacity = 16384;    ///< latest matched pairs the weights count
+  /// The weight upkeep yields to the draws: a frame's weight budget shrinks by this many checks
+  /// per block its TS / NS draws probed (one block costs about as much as 15 weight checks), so
+  /// that a frame whose draws reach their probe bound does not also spend the full weight budget.
+  std::size_t weight_checks_per_block = 12;
+  std::size_t weight_checks_minimum = 512;   ///< the weights always get at least this many checks
+  std::size_t matched_log_capacity = 16384;  ///< latest matched pairs the weights count
   std::uint64_t seed = 1;
   MicrosecondClock clock;  ///< optional, see the contract
 };
