@@ -74,82 +74,81 @@ void MainMap::add_frame(const SE2& odometry_pose, double travelled_m) noexcept {
   ++frames_;
 }
 
-bool MainMap::add_loop(std::uint32_t query, std::uint32_t match) noexcept {
+bool MainMap::loop_ends(std::uint32_t query, std::uint32_t match, LoopEnds* ends) noexcept {
   if (query >= frames_ || match >= frames_ || loops_ >= options_.max_loops) {
     ++dropped_loops_;
     return false;
   }
-  const std::size_t query_node = query / options_.window;
-  const std::size_t match_node = match / options_.window;
-  if (query_node == match_node) {
+  ends->query_node = query / options_.window;
+  ends->match_node = match / options_.window;
+  if (ends->query_node == ends->match_node) {
     ++dropped_loops_;
     return false;
   }
-  const SE2 offset_query = node_odometry_[query_node].between(frame_odometry_[query]);
-  const SE2 offset_match = node_odometry_[match_node].between(frame_odometry_[match]);
-  const auto a = static_cast<pose_graph::NodeIndex>(query_node);
-  const auto b = static_cast<pose_graph::NodeIndex>(match_node);
-  const double relative_angle = graph_.estimate(b).angle() - graph_.estimate(a).angle();
-  const Eigen::Vector2d position =
-      offset_query.translation() -
-      Eigen::Rotation2Dd(relative_angle).toRotationMatrix() * offset_match.translation();
-  const double sigma =
-      options_.loop_sigma_m + options_.loop_heading_sigma * offset_match.translation().norm();
-  const Eigen::Matrix2d information = Eigen::Matrix2d::Identity() / (sigma * sigma);
+  ends->query_offset = node_odometry_[ends->query_node].between(frame_odometry_[query]);
+  ends->match_offset = node_odometry_[ends->match_node].between(frame_odometry_[match]);
+  return true;
+}
+
+bool MainMap::add_loop_edge(const LoopEnds& ends, const LoopGeometry& geometry) noexcept {
+  const auto a = static_cast<pose_graph::NodeIndex>(ends.query_node);
+  const auto b = static_cast<pose_graph::NodeIndex>(ends.match_node);
   const std::size_t edge = graph_.edge_count();
-  const Status added =
-      graph_.add_position_edge(a, b, position, information, pose_graph::EdgeKind::kLoop);
+  Status added;
+  if (geometry.metric) {
+    added = graph_.add_edge(a, b, geometry.measurement, geometry.information,
+                            pose_graph::EdgeKind::kLoop);
+  } else {
+    const double relative_angle = graph_.estimate(b).angle() - graph_.estimate(a).angle();
+    const Eigen::Vector2d position =
+        geometry.query_offset -
+        Eigen::Rotation2Dd(relative_angle).toRotationMatrix() * geometry.match_offset;
+    const Eigen::Matrix2d information =
+        Eigen::Matrix2d::Identity() / (geometry.sigma * geometry.sigma);
+    added = graph_.add_position_edge(a, b, position, information, pose_graph::EdgeKind::kLoop);
+  }
   if (!added.ok()) {
     ++dropped_loops_;
     return false;
   }
   loop_edges_[loops_] = edge;
   loop_kept_[loops_] = true;
-  LoopGeometry geometry;
-  geometry.query_offset = offset_query.translation();
-  geometry.match_offset = offset_match.translation();
-  geometry.sigma = sigma;
   loop_geometry_[loops_] = geometry;
   ++loops_;
   return true;
 }
 
+bool MainMap::add_loop(std::uint32_t query, std::uint32_t match) noexcept {
+  LoopEnds ends;
+  if (!loop_ends(query, match, &ends)) {
+    return false;
+  }
+  LoopGeometry geometry;
+  geometry.query_offset = ends.query_offset.translation();
+  geometry.match_offset = ends.match_offset.translation();
+  geometry.sigma =
+      options_.loop_sigma_m + options_.loop_heading_sigma * ends.match_offset.translation().norm();
+  return add_loop_edge(ends, geometry);
+}
+
 bool MainMap::add_loop_pose(std::uint32_t query, std::uint32_t match, const SE2& match_in_query,
                             double sigma_m, double sigma_rad) noexcept {
-  if (query >= frames_ || match >= frames_ || loops_ >= options_.max_loops || !(sigma_m > 0.0) ||
-      !(sigma_rad > 0.0)) {
+  if (!(sigma_m > 0.0) || !(sigma_rad > 0.0)) {
     ++dropped_loops_;
     return false;
   }
-  const std::size_t query_node = query / options_.window;
-  const std::size_t match_node = match / options_.window;
-  if (query_node == match_node) {
-    ++dropped_loops_;
+  LoopEnds ends;
+  if (!loop_ends(query, match, &ends)) {
     return false;
   }
-  const SE2 offset_query = node_odometry_[query_node].between(frame_odometry_[query]);
-  const SE2 offset_match = node_odometry_[match_node].between(frame_odometry_[match]);
-  const SE2 measurement = offset_query.compose(match_in_query).compose(offset_match.inverse());
-  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
-  information(0, 0) = information(1, 1) = 1.0 / (sigma_m * sigma_m);
-  information(2, 2) = 1.0 / (sigma_rad * sigma_rad);
-  const std::size_t edge = graph_.edge_count();
-  const Status added = graph_.add_edge(static_cast<pose_graph::NodeIndex>(query_node),
-                                       static_cast<pose_graph::NodeIndex>(match_node), measurement,
-                                       information, pose_graph::EdgeKind::kLoop);
-  if (!added.ok()) {
-    ++dropped_loops_;
-    return false;
-  }
-  loop_edges_[loops_] = edge;
-  loop_kept_[loops_] = true;
   LoopGeometry geometry;
   geometry.metric = true;
-  geometry.measurement = measurement;
-  geometry.information = information;
-  loop_geometry_[loops_] = geometry;
-  ++loops_;
-  return true;
+  geometry.measurement =
+      ends.query_offset.compose(match_in_query).compose(ends.match_offset.inverse());
+  geometry.information = Eigen::Matrix3d::Zero();
+  geometry.information(0, 0) = geometry.information(1, 1) = 1.0 / (sigma_m * sigma_m);
+  geometry.information(2, 2) = 1.0 / (sigma_rad * sigma_rad);
+  return add_loop_edge(ends, geometry);
 }
 
 Status MainMap::solve(pose_graph::Summary* summary) {

@@ -104,6 +104,17 @@ class MainMap {
   };
   std::unique_ptr<LoopGeometry[]> loop_geometry_;
   void set_loop_measurement(std::size_t loop, bool enabled) noexcept;
+  // The window nodes of a loop (query, match) and each frame's pose relative to its node; false
+  // (and the loop counted as dropped) when the loop cannot enter the graph.
+  struct LoopEnds {
+    std::size_t query_node = 0;
+    std::size_t match_node = 0;
+    SE2 query_offset;
+    SE2 match_offset;
+  };
+  [[nodiscard]] bool loop_ends(std::uint32_t query, std::uint32_t match, LoopEnds* ends) noexcept;
+  // Adds the loop's edge (relative pose when geometry.metric, else position-only) and records it.
+  [[nodiscard]] bool add_loop_edge(const LoopEnds& ends, const LoopGeometry& geometry) noexcept;
   std::unique_ptr<bool[]> loop_kept_;
   std::uint32_t frames_ = 0;
   std::size_t windows_ = 0;
