@@ -8,7 +8,8 @@ namespace lcv {
 
 namespace {
 
-// Lower edges of the bins, computed once: edge[b] = 10^(b / kBinsPerDecade) microseconds.
+// Lower edges of the bins, computed once (on the first define()): edge[b] = 10^(b / kBinsPerDecade)
+// microseconds.
 struct BinEdges {
   std::array<double, StageTimingTable::kBins + 1> edge{};
   BinEdges() noexcept {
@@ -37,6 +38,8 @@ void StageTimingTable::define(std::size_t index, const char* name,
   stage.name[kMaxNameLength] = '\0';
   stage.budget_us = budget_us;
   stage_count_ = std::max(stage_count_, index + 1);
+  // The bin edges (kBins + 1 calls of pow) are computed here, at setup, not in the first frame.
+  static_cast<void>(bin_edges());
 }
 
 std::size_t StageTimingTable::bin_of(std::uint64_t duration_us) noexcept {
