@@ -78,6 +78,9 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
   schema->add_real("odometry.max_displacement_px", &vo.max_displacement,
                    d.odometry.max_displacement, 1.0F, 10000.0F,
                    "largest image motion of a feature between frames");
+  schema->add_integer<std::uint32_t>("odometry.subpixel_radius", &vo.subpixel_radius,
+                                     d.odometry.subpixel_radius, 0, 8,
+                                     "sub-pixel disparity: SAD patch radius (0 = off)");
   // Place recognition.
   schema->add_string("place_recognition.vocabulary", &c.vocabulary, "",
                      "vocabulary tree file (.lcvvoc, lcv_train_vocabulary)");
