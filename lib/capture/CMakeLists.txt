@@ -5,6 +5,7 @@
 lcv_add_module(capture
   SOURCES
     src/calibration.cpp
+    src/file_io.cpp
     src/pgm.cpp
     src/rectification.cpp
     src/stereo_decoder.cpp

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "lcv/capture/file_io.hpp"
 #include "lcv/port/replay_camera.hpp"
 
 namespace lcv::port {
@@ -16,21 +17,6 @@ namespace {
 
 // Longest path written; longer directories are rejected (the buffer lives on the stack).
 constexpr std::size_t kMaxPathLength = 4096;
-
-bool write_fully(int descriptor, const std::uint8_t* data, std::size_t bytes) noexcept {
-  std::size_t done = 0;
-  while (done < bytes) {
-    const ssize_t put = ::write(descriptor, data + done, bytes - done);
-    if (put < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      return false;
-    }
-    done += static_cast<std::size_t>(put);
-  }
-  return true;
-}
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "lcv/capture/file_io.hpp"
 #include "lcv/capture/pgm.hpp"
 #include "replay_layouts.hpp"
 
@@ -22,25 +23,6 @@ using replay_detail::is_directory;
 using replay_detail::is_regular_file;
 
 namespace {
-
-// Reads exactly `bytes` bytes; returns the count read (fewer at end of file) or -1.
-long read_fully(int descriptor, std::uint8_t* out, std::size_t bytes) noexcept {
-  std::size_t done = 0;
-  while (done < bytes) {
-    const ssize_t got = ::read(descriptor, out + done, bytes - done);
-    if (got < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      return -1;
-    }
-    if (got == 0) {
-      break;
-    }
-    done += static_cast<std::size_t>(got);
-  }
-  return static_cast<long>(done);
-}
 
 // Reads a raw frame file of exactly `bytes` bytes into `out`.
 Status read_raw_file(const char* path, std::uint8_t* out, std::size_t bytes) noexcept {

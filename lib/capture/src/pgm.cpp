@@ -7,6 +7,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "lcv/capture/file_io.hpp"
+
 namespace lcv {
 namespace {
 
@@ -28,42 +30,6 @@ class FileDescriptor {
  private:
   int descriptor_;
 };
-
-// Reads exactly `bytes` bytes (fewer only at end of file); returns the count or -1.
-long read_fully(int descriptor, void* buffer, std::size_t bytes) noexcept {
-  std::size_t done = 0;
-  auto* out = static_cast<unsigned char*>(buffer);
-  while (done < bytes) {
-    const ssize_t got = ::read(descriptor, out + done, bytes - done);
-    if (got < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      return -1;
-    }
-    if (got == 0) {
-      break;
-    }
-    done += static_cast<std::size_t>(got);
-  }
-  return static_cast<long>(done);
-}
-
-bool write_fully(int descriptor, const void* buffer, std::size_t bytes) noexcept {
-  std::size_t done = 0;
-  const auto* in = static_cast<const unsigned char*>(buffer);
-  while (done < bytes) {
-    const ssize_t put = ::write(descriptor, in + done, bytes - done);
-    if (put < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      return false;
-    }
-    done += static_cast<std::size_t>(put);
-  }
-  return true;
-}
 
 bool is_space(unsigned char c) noexcept {
   return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
