@@ -130,15 +130,16 @@ out=docs/results.md
     echo "At K = 5 the best guided setting is $best: recall@P=1 $best_value = $(ratio "$best_value" "$ex_r") of"
     echo "exhaustive's $ex_r, AUC $best_auc = $(ratio "$best_auc" "$ex_auc") of exhaustive's $ex_auc;"
     echo "newest-first $new_r ($(ratio "$best_value" "$new_r") of it), uniform (setting 1) $uni_r."
-    echo "Simulated odometry drift (KITTI segment metric, seed 1):"
-    echo "$(value "$work/$route-s1-k5-seed1.json" odometry_translation_error_pct) % and"
-    echo "$(value "$work/$route-s1-k5-seed1.json" odometry_rotation_error_deg_per_m) deg/m."
+    drift_pct=$(mean odometry_translation_error_pct "$work/$route-s1-k5-seed"*.json | awk '{printf "%.2f", $1}')
+    drift_deg=$(mean odometry_rotation_error_deg_per_m "$work/$route-s1-k5-seed"*.json | awk '{printf "%.4f", $1}')
+    echo "The simulated odometry drifts $drift_pct % and $drift_deg deg/m (KITTI segment metric, mean"
+    echo "over the seeds; docs/guided_sampling.md, the simulator)."
   done
   if [ -f "$kitti" ]; then
     echo
     echo "## Sensitivity to the odometry drift (KITTI 00, K = 5)"
     echo
-    echo "The simulator's heading bias varied (\\`simulator.odometry_heading_bias_per_metre\\`; the"
+    echo "The simulator's heading bias varied (\`simulator.odometry_heading_bias_per_metre\`; the"
     echo "default 0.0003 is the row marked *); drift in the KITTI benchmark's segment metric"
     echo "(mean over the seeds). For comparison, published on KITTI: VISO2-S 2.44 % and 0.0114 deg/m."
     echo
@@ -151,7 +152,9 @@ out=docs/results.md
       r8=$(mean recall_at_precision_1 "$f-s8-seed"*.json)
       rex=$(mean recall_at_precision_1 "$f-sexhaustive-seed"*.json)
       rbest=$(awk -v a="$r7" -v b="$r8" 'BEGIN {print (a > b ? a : b)}')
-      echo "| $bias$mark | $(mean odometry_translation_error_pct "$f-s1-seed"*.json) | $(mean odometry_rotation_error_deg_per_m "$f-s1-seed"*.json) | $(stat recall_at_precision_1 "$f-s1-seed"*.json) | $(stat recall_at_precision_1 "$f-s7-seed"*.json) | $(stat recall_at_precision_1 "$f-s8-seed"*.json) | $(stat recall_at_precision_1 "$f-snewest-seed"*.json) | $(stat recall_at_precision_1 "$f-sexhaustive-seed"*.json) | $(ratio "$rbest" "$rex") |"
+      drift_pct=$(mean odometry_translation_error_pct "$f-s1-seed"*.json | awk '{printf "%.2f", $1}')
+      drift_deg=$(mean odometry_rotation_error_deg_per_m "$f-s1-seed"*.json | awk '{printf "%.4f", $1}')
+      echo "| $bias$mark | $drift_pct | $drift_deg | $(stat recall_at_precision_1 "$f-s1-seed"*.json) | $(stat recall_at_precision_1 "$f-s7-seed"*.json) | $(stat recall_at_precision_1 "$f-s8-seed"*.json) | $(stat recall_at_precision_1 "$f-snewest-seed"*.json) | $(stat recall_at_precision_1 "$f-sexhaustive-seed"*.json) | $(ratio "$rbest" "$rex") |"
     done
     echo
     echo "recall@P=1, mean ± sd over seeds 1..$seeds."
