@@ -42,8 +42,9 @@ frame_store:
   capacity: 4000               # frames whose features (and stereo points) are kept: 32 kB each
 
 guided_sampling:
-  # the paper's setting 13 (DF; uniform : NS : TS = .5 : .25 : .25)
-  setting: "13"
+  # the paper's setting 7 (BF; TS only): on this drive the best loop recall and trajectory
+  # (docs/demo_results.md compares settings 7, 8, 12 and 13)
+  setting: "7"
   pairs_per_frame: 5           # K
   candidates_per_frame: 50     # N_t
   window: 10                   # W
