@@ -26,7 +26,8 @@ file(READ ${OUT}/report.json report)
 set(keys frames frame_ms_p50 frame_ms_p99 frame_ms_max stages deadline_ms deadline_misses
          allocations_after_init allocations_by_stage loops_verified map_loops)
 if(GROUND_TRUTH)
-  list(APPEND keys loop_precision loop_recall map_loop_precision ate_odometry_m ate_corrected_m)
+  list(APPEND keys loop_precision loop_recall map_loop_precision ate_odometry_m ate_corrected_m
+       odometry_translation_error_pct odometry_rotation_error_deg_per_m)
   if(NOT EXISTS ${OUT}/groundtruth_kitti.txt OR NOT EXISTS ${OUT}/precision_recall.svg)
     message(FATAL_ERROR "ground truth outputs missing in ${OUT}")
   endif()
