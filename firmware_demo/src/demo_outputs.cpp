@@ -175,22 +175,20 @@ Evaluation evaluate(const Pipeline& pipeline, const std::vector<FrameLog>& frame
   // section VI-A; evo's `evo_ape --align`): RMS position error after the rigid motion that best
   // aligns the estimate with the ground truth (Horn's closed form, planar). Also without it: the
   // error against the ground truth seen from its first pose, where the odometry starts.
+  std::vector<SE2> truth_poses(n), odometry_poses(n);
   std::vector<Eigen::Vector2d> truth(n), odometry(n), corrected(n);
   for (std::size_t f = 0; f < n; ++f) {
     const auto frame = static_cast<std::uint32_t>(f);
-    truth[f] = truth_in_start_frame(frames, f).translation();
-    odometry[f] = pipeline.odometry_pose(frame).translation();
+    truth_poses[f] = truth_in_start_frame(frames, f);
+    odometry_poses[f] = pipeline.odometry_pose(frame);
+    truth[f] = truth_poses[f].translation();
+    odometry[f] = odometry_poses[f].translation();
     corrected[f] = pipeline.corrected_pose(frame).translation();
   }
   evaluation.ate_odometry_m = trajectory_rms_error(truth, odometry, true);
   evaluation.ate_corrected_m = trajectory_rms_error(truth, corrected, true);
   evaluation.ate_odometry_unaligned_m = trajectory_rms_error(truth, odometry, false);
   evaluation.ate_corrected_unaligned_m = trajectory_rms_error(truth, corrected, false);
-  std::vector<SE2> truth_poses(n), odometry_poses(n);
-  for (std::size_t f = 0; f < n; ++f) {
-    truth_poses[f] = truth_in_start_frame(frames, f);
-    odometry_poses[f] = pipeline.odometry_pose(static_cast<std::uint32_t>(f));
-  }
   const OdometryDrift drift = odometry_drift(truth_poses, odometry_poses);
   evaluation.odometry_translation_error_pct = drift.translation_percent;
   evaluation.odometry_rotation_error_deg_per_m = drift.rotation_deg_per_m;

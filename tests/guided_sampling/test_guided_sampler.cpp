@@ -171,7 +171,8 @@ TEST(GuidedSampler, PerFrameWorkIsBoundedByTheConfiguration) {
                                              ? options.weight_checks_per_frame - yielded
                                              : 0);
       ASSERT_LE(report.weight_checks, budget);
-      frames_yielding += report.weight_checks == budget && budget < 300 ? 1U : 0U;
+      frames_yielding +=
+          report.weight_checks == budget && budget < options.weight_checks_per_frame ? 1U : 0U;
       weight_checks += report.weight_checks;
       most_blocks = std::max(most_blocks, report.blocks_probed);
       most_weight_checks = std::max(most_weight_checks, report.weight_checks);

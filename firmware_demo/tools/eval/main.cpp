@@ -455,23 +455,20 @@ int main(int argc, char** argv) {
   }
   // ATE: RMS position error against the ground truth expressed from its first pose (where the
   // odometry starts), odometry and corrected.
-  std::vector<lcv::SE2> corrected(frames);
+  std::vector<lcv::SE2> corrected(frames), truth_poses(frames);
   double odometry_squared = 0.0, corrected_squared = 0.0;
   const lcv::SE2 truth_origin_inverse = route.poses[0].inverse();
   for (std::uint32_t f = 0; f < frames; ++f) {
     corrected[f] = main_map.corrected_pose(f, odometry_poses[f]);
-    const lcv::SE2 truth = truth_origin_inverse.compose(route.poses[f]);
-    odometry_squared += (odometry_poses[f].translation() - truth.translation()).squaredNorm();
-    corrected_squared += (corrected[f].translation() - truth.translation()).squaredNorm();
+    truth_poses[f] = truth_origin_inverse.compose(route.poses[f]);
+    const Eigen::Vector2d& truth = truth_poses[f].translation();
+    odometry_squared += (odometry_poses[f].translation() - truth).squaredNorm();
+    corrected_squared += (corrected[f].translation() - truth).squaredNorm();
   }
   const double ate_odometry = std::sqrt(odometry_squared / frames);
-  // The simulated odometry's drift in the KITTI benchmark's terms, to compare with published VOs.
-  std::vector<lcv::SE2> truth_poses(frames);
-  for (std::uint32_t f = 0; f < frames; ++f) {
-    truth_poses[f] = truth_origin_inverse.compose(route.poses[f]);
-  }
-  const lcv::OdometryDrift drift = lcv::odometry_drift(truth_poses, odometry_poses);
   const double ate_corrected = std::sqrt(corrected_squared / frames);
+  // The simulated odometry's drift in the KITTI benchmark's terms, to compare with published VOs.
+  const lcv::OdometryDrift drift = lcv::odometry_drift(truth_poses, odometry_poses);
   std::size_t map_kept = 0, map_kept_correct = 0;
   for (std::size_t l = 0; l < map_loops.size(); ++l) {
     if (main_map.loop_kept(l)) {
