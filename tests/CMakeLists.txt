@@ -35,6 +35,7 @@ lcv_add_test(lcv_test_core
     core/test_clock.cpp
     core/test_config.cpp
     core/test_config_bad_inputs.cpp
+    core/test_yaml.cpp
     core/test_crc32.cpp
     core/test_det_math.cpp
     core/test_fixed_hash_map.cpp

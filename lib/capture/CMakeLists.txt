@@ -1,5 +1,5 @@
 # lcv::capture — getting grey images into the pipeline: PGM image files (own reader/writer),
-# camera calibration (YAML through cv::FileStorage, lcv's layout and EuRoC's sensor.yaml), and
+# camera calibration (YAML through lcv/core/yaml.hpp, lcv's layout and EuRoC's sensor.yaml), and
 # stereo rectification (maps from calib3d, applied by lcv's own fixed-point lookup table).
 # Depends on lcv::core, OpenCV core and calib3d (init only), Eigen.
 lcv_add_module(capture

@@ -7,7 +7,7 @@ lcv_add_module(core
     src/arena.cpp
     src/bit_set.cpp
     src/config.cpp
-    src/yaml_text.cpp
+    src/yaml.cpp
     src/crc32.cpp
     src/json_writer.cpp
     src/decision_digest.cpp

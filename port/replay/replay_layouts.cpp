@@ -17,7 +17,7 @@
 
 #include "lcv/capture/pgm.hpp"
 #include "lcv/core/det_math.hpp"
-#include "lcv/core/yaml_text.hpp"
+#include "lcv/core/yaml.hpp"
 #include "lcv/evaluation/route.hpp"
 
 namespace lcv::port::replay_detail {
@@ -444,37 +444,38 @@ Status read_raw_sequence(const std::string& path, double frame_rate_hz, Sequence
   std::string format_name;
   double rate = frame_rate_hz;
   try {
-    cv::FileStorage storage;
-    LCV_RETURN_IF_ERROR(parse_yaml_file(info_path, &storage));
+    YamlNode root;
+    LCV_RETURN_IF_ERROR(parse_yaml_file(info_path, &root));
     const char* const size_keys[2] = {"width", "height"};
     int* const size_values[2] = {&width, &height};
     for (int k = 0; k < 2; ++k) {
-      const cv::FileNode node = storage[size_keys[k]];
-      if (node.empty() || !node.isInt()) {
+      const YamlNode* node = root.find(size_keys[k]);
+      if (node == nullptr || !node->is_integer()) {
         return Status::error(StatusCode::kParseError, "%s: key '%s': expected an integer",
                              info_path.c_str(), size_keys[k]);
       }
-      *size_values[k] = static_cast<int>(node);
-      if (*size_values[k] < 1 || *size_values[k] > 65535) {
-        return Status::error(StatusCode::kOutOfRange, "%s: key '%s': %d is not in [1, 65535]",
-                             info_path.c_str(), size_keys[k], *size_values[k]);
+      if (node->integer() < 1 || node->integer() > 65535) {
+        return Status::error(StatusCode::kOutOfRange, "%s: key '%s': %lld is not in [1, 65535]",
+                             info_path.c_str(), size_keys[k],
+                             static_cast<long long>(node->integer()));
       }
+      *size_values[k] = static_cast<int>(node->integer());
     }
-    const cv::FileNode format_node = storage["format"];
-    if (format_node.empty() || !format_node.isString()) {
+    const YamlNode* format_node = root.find("format");
+    if (format_node == nullptr || !format_node->is_string()) {
       return Status::error(StatusCode::kParseError,
                            "%s: key 'format': expected \"stereo-interleaved-16\", "
                            "\"stereo-planar-8\" or \"grey-8\"",
                            info_path.c_str());
     }
-    format_name = static_cast<std::string>(format_node);
-    const cv::FileNode rate_node = storage["frame_rate_hz"];
-    if (!rate_node.empty()) {
-      if (!rate_node.isReal() && !rate_node.isInt()) {
+    format_name = format_node->text();
+    const YamlNode* rate_node = root.find("frame_rate_hz");
+    if (rate_node != nullptr && !rate_node->is_null()) {
+      if (!rate_node->is_number()) {
         return Status::error(StatusCode::kParseError, "%s: key 'frame_rate_hz': expected a number",
                              info_path.c_str());
       }
-      rate = static_cast<double>(rate_node);
+      rate = rate_node->real();
       // A camera between 0.1 Hz (a time-lapse) and 1000 Hz (beyond any stereo camera's
       // readout); outside, the value is a period or a typo, and frame times would be nonsense.
       if (!(rate >= 0.1 && rate <= 1000.0)) {
@@ -484,8 +485,6 @@ Status read_raw_sequence(const std::string& path, double frame_rate_hz, Sequence
                              info_path.c_str(), rate);
       }
     }
-  } catch (const cv::Exception& error) {
-    return Status::error(StatusCode::kParseError, "%s: %s", info_path.c_str(), error.what());
   } catch (const std::exception& error) {
     return Status::error(StatusCode::kParseError, "%s: %s", info_path.c_str(), error.what());
   } catch (...) {

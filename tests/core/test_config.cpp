@@ -145,11 +145,11 @@ TEST(Config, MalformedYamlIsAParseErrorNamingTheFile) {
   const lcv::Status status = load("guided_sampling:\n  pairs_per_frame: [1, 2\n", &p);
   EXPECT_EQ(status.code(), lcv::StatusCode::kParseError);
   EXPECT_STREQ(status.message(),
-               "robot.yaml: line 2: malformed YAML: Missing , between the elements");
+               "robot.yaml: line 2: malformed YAML: '[' opened here is not closed by ']'");
   const lcv::Status with_directive =
       load("%YAML:1.0\nguided_sampling:\n  pairs_per_frame: [1, 2\n", &p);
   EXPECT_STREQ(with_directive.message(),
-               "robot.yaml: line 3: malformed YAML: Missing , between the elements");
+               "robot.yaml: line 3: malformed YAML: '[' opened here is not closed by ']'");
 }
 
 TEST(Config, MissingFileIsNotFound) {

@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 
 #include "lcv/core/config.hpp"
-#include "lcv/core/yaml_text.hpp"
+#include "lcv/core/yaml.hpp"
 
 namespace {
 
@@ -125,10 +125,10 @@ TEST(ConfigBadInputs, HundredThousandNestedBracketsAreAnErrorNotAStackOverflow) 
     dashes += "- ";
   }
   EXPECT_EQ(load(dashes + "1\n", &c).code(), lcv::StatusCode::kParseError);
-  // 64 levels are accepted by the guard (OpenCV then parses them).
-  std::string text = "x: " + std::string(64, '[') + "1" + std::string(64, ']') + "\n";
-  std::string prepared;
-  EXPECT_TRUE(lcv::prepare_yaml_text(text, "x.yaml", {}, &prepared).ok());
+  // 64 levels are accepted.
+  const std::string text = "x: " + std::string(64, '[') + "1" + std::string(64, ']') + "\n";
+  lcv::YamlNode root;
+  EXPECT_TRUE(lcv::parse_yaml(text, "x.yaml", &root).ok());
 }
 
 TEST(ConfigBadInputs, ALineIndentedLessThanTheFirstIsAnErrorNotAnEndlessParse) {
@@ -140,10 +140,10 @@ TEST(ConfigBadInputs, ALineIndentedLessThanTheFirstIsAnErrorNotAnEndlessParse) {
   EXPECT_TRUE(contains(status, "a second root node")) << status.message();
   // An indented document is fine as long as no line goes left of its first; comments, blank
   // lines and document markers do not count.
-  std::string prepared;
-  EXPECT_TRUE(lcv::prepare_yaml_text("%YAML:1.0\n---\n  camera:\n# note\n\n    width: 640\n",
-                                     "x.yaml", {}, &prepared)
-                  .ok());
+  lcv::YamlNode root;
+  EXPECT_TRUE(
+      lcv::parse_yaml("%YAML:1.0\n---\n  camera:\n# note\n\n    width: 640\n", "x.yaml", &root)
+          .ok());
 }
 
 TEST(ConfigBadInputs, OversizedFileIsRejectedBeforeParsing) {

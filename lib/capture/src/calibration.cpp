@@ -4,32 +4,35 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 
-#include "lcv/core/yaml_text.hpp"
+#include "lcv/core/yaml.hpp"
 
 namespace lcv {
 namespace {
 
 // Reads a sequence of numbers of `node` (named `key` in messages) with a length in
 // [minimum, maximum].
-Status read_numbers(const std::string& path, const std::string& key, const cv::FileNode& node,
+// A missing key (nullptr) or an empty value is kNotFound.
+Status read_numbers(const std::string& path, const std::string& key, const YamlNode* node,
                     std::size_t minimum, std::size_t maximum, std::vector<double>* values) {
   values->clear();
-  if (node.empty() || node.isNone()) {
+  if (node == nullptr || node->is_null()) {
     return Status::error(StatusCode::kNotFound, "%s: key '%s' is missing", path.c_str(),
                          key.c_str());
   }
-  if (!node.isSeq()) {
-    return Status::error(StatusCode::kParseError, "%s: key '%s' must be a sequence of numbers",
-                         path.c_str(), key.c_str());
+  if (!node->is_sequence()) {
+    return Status::error(StatusCode::kParseError,
+                         "%s: line %zu: key '%s' must be a sequence of numbers", path.c_str(),
+                         node->line(), key.c_str());
   }
-  for (const cv::FileNode element : node) {
-    if (!element.isReal() && !element.isInt()) {
-      return Status::error(StatusCode::kParseError, "%s: key '%s': element %zu is not a number",
-                           path.c_str(), key.c_str(), values->size());
+  for (std::size_t i = 0; i < node->size(); ++i) {
+    const YamlNode& element = node->child(i);
+    if (!element.is_number()) {
+      return Status::error(StatusCode::kParseError,
+                           "%s: line %zu: key '%s': element %zu is not a number", path.c_str(),
+                           element.line(), key.c_str(), i);
     }
-    values->push_back(static_cast<double>(element));
+    values->push_back(element.real());
   }
   if (values->size() < minimum || values->size() > maximum) {
     return Status::error(StatusCode::kParseError, "%s: key '%s' has %zu numbers, expected %zu%s%s",
@@ -46,10 +49,15 @@ Status read_numbers(const std::string& path, const std::string& key, const cv::F
   return Status();
 }
 
-Status read_camera_keys(const std::string& path, const std::string& prefix,
-                        const cv::FileNode& node, CameraCalibration* camera) {
+Status read_camera_keys(const std::string& path, const std::string& prefix, const YamlNode* node,
+                        CameraCalibration* camera) {
+  if (node == nullptr || !node->is_map()) {
+    return Status::error(StatusCode::kNotFound, "%s: key '%s' must be a map of the camera's keys",
+                         path.c_str(), prefix.empty() ? "(top level)" : prefix.substr(0, prefix.size() - 1).c_str());
+  }
   std::vector<double> values;
-  LCV_RETURN_IF_ERROR(read_numbers(path, prefix + "resolution", node["resolution"], 2, 2, &values));
+  LCV_RETURN_IF_ERROR(
+      read_numbers(path, prefix + "resolution", node->find("resolution"), 2, 2, &values));
   if (values[0] < 1 || values[1] < 1 || values[0] > 65535 || values[1] > 65535 ||
       values[0] != std::floor(values[0]) || values[1] != std::floor(values[1])) {
     return Status::error(StatusCode::kOutOfRange,
@@ -58,7 +66,7 @@ Status read_camera_keys(const std::string& path, const std::string& prefix,
   }
   camera->width = static_cast<std::uint32_t>(values[0]);
   camera->height = static_cast<std::uint32_t>(values[1]);
-  LCV_RETURN_IF_ERROR(read_numbers(path, prefix + "intrinsics", node["intrinsics"], 4, 4, &values));
+  LCV_RETURN_IF_ERROR(read_numbers(path, prefix + "intrinsics", node->find("intrinsics"), 4, 4, &values));
   if (!(values[0] > 0 && values[1] > 0)) {
     return Status::error(StatusCode::kOutOfRange,
                          "%s: key '%sintrinsics': focal lengths %g, %g must be positive",
@@ -68,9 +76,9 @@ Status read_camera_keys(const std::string& path, const std::string& prefix,
   camera->focal_y = values[1];
   camera->center_x = values[2];
   camera->center_y = values[3];
-  const cv::FileNode model = node["distortion_model"];
-  if (!model.empty() && !model.isNone()) {
-    const std::string name = model.isString() ? static_cast<std::string>(model) : std::string();
+  const YamlNode* model = node->find("distortion_model");
+  if (model != nullptr && !model->is_null()) {
+    const std::string name = model->is_string() ? model->text() : std::string();
     if (name != "radial-tangential" && name != "radtan" && name != "plumb_bob") {
       return Status::error(StatusCode::kParseError,
                            "%s: key '%sdistortion_model': '%s' is not supported (expected "
@@ -79,16 +87,12 @@ Status read_camera_keys(const std::string& path, const std::string& prefix,
     }
   }
   LCV_RETURN_IF_ERROR(read_numbers(path, prefix + "distortion_coefficients",
-                                   node["distortion_coefficients"], 4, 5, &values));
+                                   node->find("distortion_coefficients"), 4, 5, &values));
   camera->distortion = {0.0, 0.0, 0.0, 0.0, 0.0};
   for (std::size_t k = 0; k < values.size(); ++k) {
     camera->distortion[k] = values[k];
   }
   return Status();
-}
-
-Status open_storage(const std::string& path, cv::FileStorage* storage) {
-  return parse_yaml_file(path, storage);
 }
 
 // Plausibility of one camera's intrinsics: the focal length relative to the image width gives the
@@ -142,21 +146,25 @@ Status check_baseline_plausible(const std::string& path, const char* key,
 
 Status load_euroc_camera(const std::string& path, CameraCalibration* camera) {
   try {
-    cv::FileStorage storage;
-    LCV_RETURN_IF_ERROR(open_storage(path, &storage));
+    YamlNode root;
+    LCV_RETURN_IF_ERROR(parse_yaml_file(path, &root));
     CameraCalibration result;
-    LCV_RETURN_IF_ERROR(read_camera_keys(path, "", storage.root(), &result));
+    LCV_RETURN_IF_ERROR(read_camera_keys(path, "", &root, &result));
     LCV_RETURN_IF_ERROR(check_camera_plausible(path, "", result));
-    const cv::FileNode body = storage["T_BS"];
-    if (body.empty() || body.isNone()) {
+    const YamlNode* body = root.find("T_BS");
+    if (body == nullptr || body->is_null()) {
       return Status::error(StatusCode::kNotFound, "%s: key 'T_BS' is missing", path.c_str());
     }
-    if (static_cast<int>(body["rows"]) != 4 || static_cast<int>(body["cols"]) != 4) {
-      return Status::error(StatusCode::kParseError, "%s: key 'T_BS' must be a 4x4 matrix",
-                           path.c_str());
+    const YamlNode* rows = body->find("rows");
+    const YamlNode* cols = body->find("cols");
+    if (rows == nullptr || cols == nullptr || !rows->is_integer() || !cols->is_integer() ||
+        rows->integer() != 4 || cols->integer() != 4) {
+      return Status::error(StatusCode::kParseError,
+                           "%s: line %zu: key 'T_BS' must be a 4x4 matrix (rows: 4, cols: 4)",
+                           path.c_str(), body->line());
     }
     std::vector<double> values;
-    LCV_RETURN_IF_ERROR(read_numbers(path, "T_BS.data", body["data"], 16, 16, &values));
+    LCV_RETURN_IF_ERROR(read_numbers(path, "T_BS.data", body->find("data"), 16, 16, &values));
     for (int r = 0; r < 4; ++r) {
       for (int c = 0; c < 4; ++c) {
         result.body_from_camera(r, c) = values[static_cast<std::size_t>(4 * r + c)];
@@ -170,8 +178,6 @@ Status load_euroc_camera(const std::string& path, CameraCalibration* camera) {
                            path.c_str());
     }
     *camera = result;
-  } catch (const cv::Exception& error) {
-    return Status::error(StatusCode::kParseError, "%s: %s", path.c_str(), error.what());
   } catch (const std::exception& error) {
     return Status::error(StatusCode::kParseError, "%s: %s", path.c_str(), error.what());
   } catch (...) {
@@ -198,16 +204,16 @@ Status load_euroc_stereo(const std::string& left_path, const std::string& right_
 
 Status load_stereo_calibration(const std::string& path, StereoCalibration* stereo) {
   try {
-    cv::FileStorage storage;
-    LCV_RETURN_IF_ERROR(open_storage(path, &storage));
+    YamlNode root;
+    LCV_RETURN_IF_ERROR(parse_yaml_file(path, &root));
     StereoCalibration result;
-    LCV_RETURN_IF_ERROR(read_camera_keys(path, "left.", storage["left"], &result.left));
-    LCV_RETURN_IF_ERROR(read_camera_keys(path, "right.", storage["right"], &result.right));
+    LCV_RETURN_IF_ERROR(read_camera_keys(path, "left.", root.find("left"), &result.left));
+    LCV_RETURN_IF_ERROR(read_camera_keys(path, "right.", root.find("right"), &result.right));
     LCV_RETURN_IF_ERROR(check_camera_plausible(path, "left.", result.left));
     LCV_RETURN_IF_ERROR(check_camera_plausible(path, "right.", result.right));
     std::vector<double> values;
     LCV_RETURN_IF_ERROR(read_numbers(path, "rotation_right_from_left",
-                                     storage["rotation_right_from_left"], 9, 9, &values));
+                                     root.find("rotation_right_from_left"), 9, 9, &values));
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) {
         result.rotation_right_from_left(r, c) = values[static_cast<std::size_t>(3 * r + c)];
@@ -221,13 +227,11 @@ Status load_stereo_calibration(const std::string& path, StereoCalibration* stere
                            path.c_str());
     }
     LCV_RETURN_IF_ERROR(read_numbers(path, "translation_right_from_left",
-                                     storage["translation_right_from_left"], 3, 3, &values));
+                                     root.find("translation_right_from_left"), 3, 3, &values));
     result.translation_right_from_left = Eigen::Vector3d(values[0], values[1], values[2]);
     LCV_RETURN_IF_ERROR(check_baseline_plausible(path, "key 'translation_right_from_left'",
                                                  result.translation_right_from_left));
     *stereo = result;
-  } catch (const cv::Exception& error) {
-    return Status::error(StatusCode::kParseError, "%s: %s", path.c_str(), error.what());
   } catch (const std::exception& error) {
     return Status::error(StatusCode::kParseError, "%s: %s", path.c_str(), error.what());
   } catch (...) {

@@ -1,17 +1,16 @@
 #include "lcv/core/config.hpp"
 
-#include "lcv/core/yaml_text.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <opencv2/core.hpp>
+#include <new>
 #include <sstream>
 #include <utility>
+
+#include "lcv/core/yaml.hpp"
 
 namespace lcv {
 
@@ -149,36 +148,10 @@ namespace {
 // The largest magnitude at which every integer is exact in a double (2^53).
 constexpr double kMaxExactIntegerInDouble = 9007199254740992.0;
 
-bool is_number(const cv::FileNode& node) {
-  return node.isInt() || node.isReal();
-}
-
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
-}
-
-// A short description of what a node holds, for "expected X, found Y" messages.
-std::string describe_node(const cv::FileNode& node) {
-  if (node.isInt()) {
-    return "the integer " + std::to_string(static_cast<int>(node));
-  }
-  if (node.isReal()) {
-    char buffer[64];
-    std::snprintf(buffer, sizeof(buffer), "the real %.17g", static_cast<double>(node));
-    return buffer;
-  }
-  if (node.isString()) {
-    return "the string '" + static_cast<std::string>(node) + "'";
-  }
-  if (node.isSeq()) {
-    return "a sequence of " + std::to_string(node.size()) + " elements";
-  }
-  if (node.isMap()) {
-    return "a map";
-  }
-  return "an empty value";
 }
 
 class Loader {
@@ -187,18 +160,18 @@ class Loader {
          ConfigLoadOptions options)
       : name_(std::move(name)), schema_(schema), report_(report), options_(options) {}
 
-  Status load(const cv::FileNode& root) {
+  Status load(const YamlNode& root) {
     apply_config_defaults(schema_);
-    if (!root.isMap() && !root.empty() && !root.isNone()) {
+    if (!root.is_map() && !root.is_null()) {
       return error(StatusCode::kParseError, "the top level must be a map of keys");
     }
     LCV_RETURN_IF_ERROR(check_keys(root, ""));
     for (const ConfigSchema::Field& field : schema_.fields()) {
-      const cv::FileNode node = find(root, field.key);
-      if (node.empty() || node.isNone()) {
+      const YamlNode* node = find(root, field.key);
+      if (node == nullptr || node->is_null()) {
         continue;
       }
-      LCV_RETURN_IF_ERROR(read_field(field, node));
+      LCV_RETURN_IF_ERROR(read_field(field, *node));
       if (report_ != nullptr) {
         report_->keys_set.push_back(field.key);
       }
@@ -214,17 +187,14 @@ class Loader {
     return Status::error(code, "%s: key '%s': %s", name_.c_str(), key.c_str(), what.c_str());
   }
 
-  static cv::FileNode find(const cv::FileNode& root, const std::string& dotted_key) {
-    cv::FileNode node = root;
+  static const YamlNode* find(const YamlNode& root, const std::string& dotted_key) {
+    const YamlNode* node = &root;
     std::size_t begin = 0;
-    while (begin <= dotted_key.size()) {
+    while (node != nullptr && begin <= dotted_key.size()) {
       const std::size_t dot = dotted_key.find('.', begin);
       const std::string part =
           dotted_key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
-      if (!node.isMap()) {
-        return cv::FileNode();
-      }
-      node = node[part];
+      node = node->find(part);
       if (dot == std::string::npos) {
         break;
       }
@@ -245,30 +215,22 @@ class Loader {
                        });
   }
 
-  Status check_keys(const cv::FileNode& map, const std::string& prefix) {
-    if (!map.isMap()) {
+  // Every key of `map` is declared (duplicates were refused by the parser).
+  Status check_keys(const YamlNode& map, const std::string& prefix) {
+    if (!map.is_map()) {
       return Status();
     }
-    const std::vector<std::string> keys = map.keys();
-    // OpenCV keeps both entries of a duplicated key and finds the first: an error here.
-    std::vector<std::string> sorted = keys;
-    std::sort(sorted.begin(), sorted.end());
-    const auto duplicate = std::adjacent_find(sorted.begin(), sorted.end());
-    if (duplicate != sorted.end()) {
-      return key_error(StatusCode::kParseError,
-                       prefix.empty() ? *duplicate : prefix + "." + *duplicate,
-                       "the key appears twice in the same map (which one is meant?)");
-    }
-    for (const std::string& key : keys) {
+    for (std::size_t i = 0; i < map.size(); ++i) {
+      const std::string& key = map.key(i);
       const std::string path = prefix.empty() ? key : prefix + "." + key;
       if (is_declared(path)) {
         continue;
       }
       if (is_declared_prefix(path)) {
-        const cv::FileNode child = map[key];
-        if (!child.isMap()) {
+        const YamlNode& child = map.child(i);
+        if (!child.is_map()) {
           return key_error(StatusCode::kParseError, path,
-                           "expected a map of keys, found " + describe_node(child));
+                           "expected a map of keys, found " + child.describe());
         }
         LCV_RETURN_IF_ERROR(check_keys(child, path));
         continue;
@@ -284,7 +246,7 @@ class Loader {
     return Status();
   }
 
-  Status read_field(const ConfigSchema::Field& field, const cv::FileNode& node) const {
+  Status read_field(const ConfigSchema::Field& field, const YamlNode& node) const {
     switch (field.type) {
       case ConfigFieldType::kInteger:
         return read_integer(field, node);
@@ -300,21 +262,21 @@ class Loader {
     return key_error(StatusCode::kInternal, field.key, "unknown field type");
   }
 
-  Status read_integer(const ConfigSchema::Field& field, const cv::FileNode& node) const {
+  Status read_integer(const ConfigSchema::Field& field, const YamlNode& node) const {
     std::int64_t value = 0;
-    if (node.isInt()) {
-      value = static_cast<int>(node);
-    } else if (node.isReal()) {
-      // OpenCV stores integers beyond 32 bits as reals; accept them when they are whole.
-      const double real = static_cast<double>(node);
+    if (node.is_integer()) {
+      value = node.integer();
+    } else if (node.is_number()) {
+      // A whole real (1e3, 640.0) is accepted as the integer it is.
+      const double real = node.real();
       if (!(std::floor(real) == real && std::fabs(real) <= kMaxExactIntegerInDouble)) {
         return key_error(StatusCode::kParseError, field.key,
-                         "expected an integer, found " + describe_node(node));
+                         "expected an integer, found " + node.describe());
       }
       value = static_cast<std::int64_t>(real);
     } else {
       return key_error(StatusCode::kParseError, field.key,
-                       "expected an integer, found " + describe_node(node));
+                       "expected an integer, found " + node.describe());
     }
     if (value < field.integer_min) {
       return key_error(
@@ -330,12 +292,12 @@ class Loader {
     return Status();
   }
 
-  Status read_real(const ConfigSchema::Field& field, const cv::FileNode& node) const {
-    if (!is_number(node)) {
+  Status read_real(const ConfigSchema::Field& field, const YamlNode& node) const {
+    if (!node.is_number()) {
       return key_error(StatusCode::kParseError, field.key,
-                       "expected a number, found " + describe_node(node));
+                       "expected a number, found " + node.describe());
     }
-    const double value = static_cast<double>(node);
+    const double value = node.real();
     char buffer[160];
     if (!std::isfinite(value)) {
       return key_error(StatusCode::kOutOfRange, field.key, "the value is not finite");
@@ -352,15 +314,15 @@ class Loader {
     return Status();
   }
 
-  Status read_bool(const ConfigSchema::Field& field, const cv::FileNode& node) const {
-    if (node.isInt()) {
-      const int value = static_cast<int>(node);
+  Status read_bool(const ConfigSchema::Field& field, const YamlNode& node) const {
+    if (node.is_integer()) {
+      const std::int64_t value = node.integer();
       if (value == 0 || value == 1) {
         field.assign_bool(value == 1);
         return Status();
       }
-    } else if (node.isString()) {
-      const std::string word = lower(static_cast<std::string>(node));
+    } else if (node.is_string()) {
+      const std::string word = lower(node.text());
       if (word == "true" || word == "yes" || word == "on") {
         field.assign_bool(true);
         return Status();
@@ -371,15 +333,15 @@ class Loader {
       }
     }
     return key_error(StatusCode::kParseError, field.key,
-                     "expected true or false, found " + describe_node(node));
+                     "expected true or false, found " + node.describe());
   }
 
-  Status read_string(const ConfigSchema::Field& field, const cv::FileNode& node) const {
-    if (!node.isString()) {
+  Status read_string(const ConfigSchema::Field& field, const YamlNode& node) const {
+    if (!node.is_string()) {
       return key_error(StatusCode::kParseError, field.key,
-                       "expected a string, found " + describe_node(node));
+                       "expected a string, found " + node.describe());
     }
-    const std::string value = static_cast<std::string>(node);
+    const std::string& value = node.text();
     if (!field.allowed_strings.empty() &&
         std::find(field.allowed_strings.begin(), field.allowed_strings.end(), value) ==
             field.allowed_strings.end()) {
@@ -394,22 +356,22 @@ class Loader {
     return Status();
   }
 
-  Status read_array(const ConfigSchema::Field& field, const cv::FileNode& node) const {
-    if (!node.isSeq() || node.size() != field.array_count) {
+  Status read_array(const ConfigSchema::Field& field, const YamlNode& node) const {
+    if (!node.is_sequence() || node.size() != field.array_count) {
       return key_error(StatusCode::kParseError, field.key,
                        "expected a sequence of " + std::to_string(field.array_count) +
-                           " numbers, found " + describe_node(node));
+                           " numbers, found " + node.describe());
     }
     std::vector<double> values;
     values.reserve(field.array_count);
     for (std::size_t i = 0; i < field.array_count; ++i) {
-      const cv::FileNode element = node[static_cast<int>(i)];
-      if (!is_number(element) || !std::isfinite(static_cast<double>(element))) {
+      const YamlNode& element = node.child(i);
+      if (!element.is_number() || !std::isfinite(element.real())) {
         return key_error(StatusCode::kParseError, field.key,
                          "element " + std::to_string(i) + ": expected a finite number, found " +
-                             describe_node(element));
+                             element.describe());
       }
-      values.push_back(static_cast<double>(element));
+      values.push_back(element.real());
     }
     field.assign_array(values);
     return Status();
@@ -426,13 +388,14 @@ class Loader {
 Status load_config_text(const std::string& yaml_text, const std::string& name,
                         const ConfigSchema& schema, ConfigReport* report,
                         ConfigLoadOptions options) {
-  cv::FileStorage storage;
-  LCV_RETURN_IF_ERROR(parse_yaml_text(yaml_text, name, &storage));
+  YamlNode root;
+  LCV_RETURN_IF_ERROR(parse_yaml(yaml_text, name, &root));
   try {
     Loader loader(name, schema, report, options);
-    return loader.load(storage.root());
-  } catch (const cv::Exception& exception) {
-    return Status::error(StatusCode::kParseError, "%s: %s", name.c_str(), exception.what());
+    return loader.load(root);
+  } catch (const std::bad_alloc&) {
+    return Status::error(StatusCode::kCapacityExceeded, "%s: out of memory while reading the keys",
+                         name.c_str());
   } catch (const std::exception& exception) {
     return Status::error(StatusCode::kInternal, "%s: %s", name.c_str(), exception.what());
   } catch (...) {
@@ -444,7 +407,7 @@ Status load_config_text(const std::string& yaml_text, const std::string& name,
 Status load_config_file(const std::string& path, const ConfigSchema& schema, ConfigReport* report,
                         ConfigLoadOptions options) {
   std::string text;
-  const Status read = read_text_file(path, YamlTextLimits().max_bytes, &text);
+  const Status read = read_text_file(path, YamlLimits().max_bytes, &text);
   if (!read.ok()) {
     return Status::error(read.code(), "%s (the configuration file)", read.message());
   }

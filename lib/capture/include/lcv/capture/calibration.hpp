@@ -1,5 +1,5 @@
 // Camera calibration: pinhole intrinsics with radial-tangential distortion, and the stereo
-// extrinsics, read from YAML through cv::FileStorage (OpenCV core).
+// extrinsics, read from YAML with lcv's own reader (lcv/core/yaml.hpp).
 //
 // Two layouts are read:
 // - EuRoC's sensor.yaml, one file per camera (M. Burri et al., "The EuRoC micro aerial vehicle
@@ -13,10 +13,9 @@
 //   metres]`, so that X_right = R X_left + t (OpenCV's stereoRectify convention).
 //
 // Contract: loading allocates (the parsed tree) and is for init. Errors name the file and the key
-// and say what was expected; OpenCV parser errors are caught and returned with their message.
-// The text goes through lcv/core/yaml_text.hpp first (a regular file of at most 1 MiB, no NUL,
-// nesting and integer literals checked) and every exception (cv::Exception, std::exception,
-// anything) becomes a Status. Plausibility: each focal length within 0.1 to 10 times the image
+// (and the line where one is known) and say what was expected; the YAML reader's rules (a
+// regular file of at most 1 MiB, no NUL, nesting and integer literals checked) apply, and every
+// exception (std::exception, anything) becomes a Status. Plausibility: each focal length within 0.1 to 10 times the image
 // width (a field of view of 157 down to 5.7 degrees), the principal point inside the image, the
 // stereo baseline within 1 cm to 2 m; the message gives the reason.
 #pragma once

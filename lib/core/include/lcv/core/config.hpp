@@ -1,5 +1,5 @@
-// Configuration loading: typed fields with defaults and ranges, read from one YAML file with
-// cv::FileStorage (OpenCV core).
+// Configuration loading: typed fields with defaults and ranges, read from one YAML file with lcv's
+// own YAML reader (lcv/core/yaml.hpp).
 //
 // Usage: a component declares its fields on a ConfigSchema at init, pointing at its own members,
 // then one call loads the file:
@@ -18,11 +18,10 @@
 //   them.
 // - A key in the file that no field declares is an error by default (a misspelt parameter must not
 //   be silently ignored); with allow_unknown_keys it is listed in ConfigReport::unknown_keys.
-// - Malformed YAML is reported with OpenCV's parser message (which gives the line).
-// - The text is guarded before OpenCV parses it (lcv/core/yaml_text.hpp): a regular file of at
-//   most 1 MiB, no NUL byte, nesting at most 64 levels, integers checked from the text (hex and
-//   leading-zero literals rejected, beyond 32 bits read exactly, beyond 2^53 rejected). A key that
-//   appears twice in one map is an error. No exception escapes (every one becomes a Status).
+// - Malformed YAML is a kParseError naming the file and the line (lcv/core/yaml.hpp: a regular
+//   file of at most 1 MiB, no NUL byte, nesting at most 64 levels, integers read exactly in 64
+//   bits, hex and leading-zero literals rejected, beyond 2^53 rejected, a key that appears twice
+//   in one map an error). No exception escapes (every one becomes a Status).
 // - Loading allocates (strings, the parsed tree): call it in init, never per frame.
 // - YAML booleans: true/false, yes/no, on/off (any case) or the integers 1/0.
 #pragma once
