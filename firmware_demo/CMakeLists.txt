@@ -91,6 +91,24 @@ if(LCV_BUILD_TESTS)
       set_tests_properties(FirmwareDemo.OutputsAndExitCodes PROPERTIES TIMEOUT 300)
     endif()
   endif()
+  # The soak (tests/firmware_demo/check_soak.sh, docs/reliability.md "Soak"): label soak, outside
+  # the default test command (ctest --preset soak: 100 000 frames, about 45 min on one x86 core;
+  # ctest --preset soak-asan: 10 000 frames under ASan and UBSan).
+  if(NOT CMAKE_CROSSCOMPILING)
+    if(LCV_SANITIZE)
+      set(soak_frames 10000)
+      set(soak_sanitized 1)
+    else()
+      set(soak_frames 100000)
+      set(soak_sanitized 0)
+    endif()
+    add_test(NAME FirmwareDemo.Soak
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/firmware_demo/check_soak.sh
+                     $<TARGET_FILE:lcv_firmware_demo> ${CMAKE_BINARY_DIR}/demo_soak ${soak_frames}
+                     ${soak_sanitized}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(FirmwareDemo.Soak PROPERTIES LABELS soak TIMEOUT 14400)
+  endif()
   # cmake --install into a scratch folder: the unit, /etc/lcv/lcv.yaml, relocation, DESTDIR.
   add_test(NAME FirmwareDemo.InstallLayout
            COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}

@@ -204,7 +204,7 @@ Result<LogFile*> AsyncLogWriter::add_file(const LogFileOptions& options) noexcep
   }
   std::unique_ptr<LogFile> file(new (std::nothrow) LogFile());
   if (file) {
-    file->ring_.reset(new (std::nothrow) std::uint8_t[ring]);
+    file->ring_.reset(new (std::nothrow) std::uint8_t[ring]());  // pages touched at init
     file->header_.reset(new (std::nothrow) char[header_bytes + 1]);
   }
   if (!file || !file->ring_ || !file->header_) {

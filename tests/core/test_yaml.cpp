@@ -106,9 +106,9 @@ TEST(Yaml, TypesPlainScalarsAndKeepsQuotedOnesStrings) {
 
 TEST(Yaml, BlockSequencesInEveryForm) {
   YamlNode root;
-  ASSERT_TRUE(parse("list:\n- 1\n- [2, 3]\n-\n  a: 4\n- b: 5\n  c: 6\n- - 7\n  - 8\n-\nnext: x\n",
-                    &root)
-                  .ok());
+  ASSERT_TRUE(
+      parse("list:\n- 1\n- [2, 3]\n-\n  a: 4\n- b: 5\n  c: 6\n- - 7\n  - 8\n-\nnext: x\n", &root)
+          .ok());
   const YamlNode* list = root.find("list");
   ASSERT_TRUE(list != nullptr && list->is_sequence());
   ASSERT_EQ(list->size(), 6U);
@@ -214,8 +214,7 @@ TEST(Yaml, InputsOnWhichOpenCvLoopedForeverAreErrors) {
 
 TEST(Yaml, FilesAreRegularAndBounded) {
   YamlNode root;
-  EXPECT_EQ(lcv::parse_yaml_file("/nonexistent/x.yaml", &root).code(),
-            lcv::StatusCode::kNotFound);
+  EXPECT_EQ(lcv::parse_yaml_file("/nonexistent/x.yaml", &root).code(), lcv::StatusCode::kNotFound);
   EXPECT_EQ(lcv::parse_yaml_file("/", &root).code(), lcv::StatusCode::kInvalidArgument);
   lcv::YamlLimits limits;
   limits.max_bytes = 4;

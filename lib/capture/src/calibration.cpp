@@ -52,8 +52,9 @@ Status read_numbers(const std::string& path, const std::string& key, const YamlN
 Status read_camera_keys(const std::string& path, const std::string& prefix, const YamlNode* node,
                         CameraCalibration* camera) {
   if (node == nullptr || !node->is_map()) {
-    return Status::error(StatusCode::kNotFound, "%s: key '%s' must be a map of the camera's keys",
-                         path.c_str(), prefix.empty() ? "(top level)" : prefix.substr(0, prefix.size() - 1).c_str());
+    return Status::error(
+        StatusCode::kNotFound, "%s: key '%s' must be a map of the camera's keys", path.c_str(),
+        prefix.empty() ? "(top level)" : prefix.substr(0, prefix.size() - 1).c_str());
   }
   std::vector<double> values;
   LCV_RETURN_IF_ERROR(
@@ -66,7 +67,8 @@ Status read_camera_keys(const std::string& path, const std::string& prefix, cons
   }
   camera->width = static_cast<std::uint32_t>(values[0]);
   camera->height = static_cast<std::uint32_t>(values[1]);
-  LCV_RETURN_IF_ERROR(read_numbers(path, prefix + "intrinsics", node->find("intrinsics"), 4, 4, &values));
+  LCV_RETURN_IF_ERROR(
+      read_numbers(path, prefix + "intrinsics", node->find("intrinsics"), 4, 4, &values));
   if (!(values[0] > 0 && values[1] > 0)) {
     return Status::error(StatusCode::kOutOfRange,
                          "%s: key '%sintrinsics': focal lengths %g, %g must be positive",

@@ -207,9 +207,7 @@ class YamlParser {
     const auto next = std::upper_bound(line_starts_.begin(), line_starts_.end(), pos);
     return static_cast<std::size_t>(next - line_starts_.begin());
   }
-  std::size_t column_of(std::size_t pos) const {
-    return pos - line_starts_[line_of(pos) - 1];
-  }
+  std::size_t column_of(std::size_t pos) const { return pos - line_starts_[line_of(pos) - 1]; }
   std::size_t current_column() const { return column_of(pos_); }
 
   std::string excerpt(std::size_t begin) const {
@@ -222,8 +220,8 @@ class YamlParser {
   }
 
   Status error_at(std::size_t pos, const char* what) const {
-    return Status::error(StatusCode::kParseError, "%s: line %zu: %s", name_.c_str(),
-                         line_of(pos), what);
+    return Status::error(StatusCode::kParseError, "%s: line %zu: %s", name_.c_str(), line_of(pos),
+                         what);
   }
   Status error_found(std::size_t pos, const char* what) const {
     return Status::error(StatusCode::kParseError, "%s: line %zu: malformed YAML: %s (at '%s')",
@@ -483,7 +481,8 @@ class YamlParser {
           }
           break;
         }
-        k += (quote == '"' && text_[k] == '\\' && !at_line_end_char(k + 1)) ? std::size_t{2} : std::size_t{1};
+        k += (quote == '"' && text_[k] == '\\' && !at_line_end_char(k + 1)) ? std::size_t{2}
+                                                                            : std::size_t{1};
       }
       if (at_line_end_char(k)) {
         return false;
@@ -648,15 +647,13 @@ class YamlParser {
     for (std::size_t i = 0; i < n; ++i) {
       order[i] = i;
     }
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return node.keys_[a] < node.keys_[b];
-    });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return node.keys_[a] < node.keys_[b]; });
     for (std::size_t i = 1; i < n; ++i) {
       const std::size_t first = order[i - 1];
       const std::size_t second = order[i];
       if (node.keys_[first] == node.keys_[second]) {
-        const std::string key =
-            path.empty() ? node.keys_[first] : path + "." + node.keys_[first];
+        const std::string key = path.empty() ? node.keys_[first] : path + "." + node.keys_[first];
         return Status::error(StatusCode::kParseError,
                              "%s: line %zu: key '%s': the key appears twice in the same map "
                              "(first on line %zu; which one is meant?)",
@@ -695,8 +692,7 @@ class YamlParser {
     const std::size_t begin = pos_;
     std::size_t end = pos_;
     while (!at_line_end_char(end) && !comment_at(end) && !is_flow_indicator(text_[end]) &&
-           !(text_[end] == ':' &&
-             (blank_or_end(end + 1) || is_flow_indicator(text_[end + 1])))) {
+           !(text_[end] == ':' && (blank_or_end(end + 1) || is_flow_indicator(text_[end + 1])))) {
       ++end;
     }
     std::size_t last = end;

@@ -11,7 +11,7 @@ Status FeatureSet::init(std::size_t capacity) {
                          "FeatureSet: capacity %zu is not in [1, 2^32 - 1]", capacity);
   }
   keypoints_.reset(new (std::nothrow) Keypoint[capacity]);
-  descriptors_.reset(new (std::nothrow) Descriptor256[capacity]);
+  descriptors_.reset(new (std::nothrow) Descriptor256[capacity]());  // pages touched at init
   if (!keypoints_ || !descriptors_) {
     return Status::error(StatusCode::kCapacityExceeded, "FeatureSet: cannot allocate %zu features",
                          capacity);

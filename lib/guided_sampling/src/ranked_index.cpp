@@ -5,7 +5,7 @@
 namespace lcv {
 
 Status RankedIndex::init(std::size_t capacity) {
-  order_.reset(new (std::nothrow) std::uint32_t[capacity]);
+  order_.reset(new (std::nothrow) std::uint32_t[capacity]());  // pages touched at init
   position_.reset(new (std::nothrow) std::uint32_t[capacity]);
   key_.reset(new (std::nothrow) std::uint32_t[capacity]());
   if (!order_ || !position_ || !key_) {

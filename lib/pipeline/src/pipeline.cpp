@@ -200,6 +200,9 @@ Status Pipeline::init(const PipelineOptions& options) {
   if (!points_ || !map_candidates_ || !frame_loops_) {
     return Status::error(StatusCode::kCapacityExceeded, "pipeline: out of memory at init");
   }
+  // Every page reserved here is touched now, not on the first frames that fill it (resident
+  // memory is flat after init: the soak test, docs/reliability.md).
+  std::fill_n(points_.get(), point_count, Eigen::Vector3f::Zero());
   LoopPoseOptions loop_pose = config.loop_pose;
   loop_pose.focal = camera_.focal;
   loop_pose.center_x = camera_.center_x;
@@ -236,7 +239,7 @@ Status Pipeline::init(const PipelineOptions& options) {
   // Trajectory ring and loop log.
   trajectory_capacity_ = std::max<std::size_t>(sampler_options.frame_capacity, 2);
   odometry_poses_.reset(new (std::nothrow) SE2[trajectory_capacity_]);
-  travelled_.reset(new (std::nothrow) double[trajectory_capacity_]);
+  travelled_.reset(new (std::nothrow) double[trajectory_capacity_]());  // pages touched at init
   loop_capacity_ = config.map.max_loops;
   loops_.reset(new (std::nothrow) LoopRecord[loop_capacity_]);
   if (!query_results_ || !candidates_ || !odometry_poses_ || !travelled_ || !loops_) {

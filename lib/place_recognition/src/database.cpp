@@ -44,10 +44,10 @@ Status Database::init(const DatabaseOptions& options, std::uint32_t word_count) 
   }
   blocks_.reset(new (std::nothrow) Block[blocks]);
   lists_.reset(new (std::nothrow) WordList[word_count]);
-  frame_words_.reset(new (std::nothrow) WordId[postings]);
+  frame_words_.reset(new (std::nothrow) WordId[postings]());  // pages touched at init
   frames_.reset(new (std::nothrow) FrameRecord[options.max_frames]);
   scores_.reset(new (std::nothrow) float[options.max_frames]());
-  touched_.reset(new (std::nothrow) std::uint32_t[options.max_frames]);
+  touched_.reset(new (std::nothrow) std::uint32_t[options.max_frames]());
   if (!blocks_ || !lists_ || !frame_words_ || !frames_ || !scores_ || !touched_) {
     blocks_.reset();
     return Status::error(StatusCode::kCapacityExceeded,

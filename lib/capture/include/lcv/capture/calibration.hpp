@@ -15,9 +15,9 @@
 // Contract: loading allocates (the parsed tree) and is for init. Errors name the file and the key
 // (and the line where one is known) and say what was expected; the YAML reader's rules (a
 // regular file of at most 1 MiB, no NUL, nesting and integer literals checked) apply, and every
-// exception (std::exception, anything) becomes a Status. Plausibility: each focal length within 0.1 to 10 times the image
-// width (a field of view of 157 down to 5.7 degrees), the principal point inside the image, the
-// stereo baseline within 1 cm to 2 m; the message gives the reason.
+// exception (std::exception, anything) becomes a Status. Plausibility: each focal length within 0.1
+// to 10 times the image width (a field of view of 157 down to 5.7 degrees), the principal point
+// inside the image, the stereo baseline within 1 cm to 2 m; the message gives the reason.
 #pragma once
 
 #include <array>
