@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "allocation_guard.hpp"
@@ -66,6 +67,14 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   config.sampler.values.matched_log_capacity = 2048;
   config.map.max_windows = 100;
   config.map.max_loops = 3000;
+  // Measurement hooks (docs/vision.md, "The own ORB"): the extractor and the vocabulary can be
+  // swapped without a rebuild, e.g. LCV_SIM_FEATURES_EXTRACTOR=own. Unset: the shipped defaults.
+  if (const char* extractor = std::getenv("LCV_SIM_FEATURES_EXTRACTOR")) {
+    config.features_extractor = extractor;
+  }
+  if (const char* vocabulary = std::getenv("LCV_SIM_VOCABULARY")) {
+    config.vocabulary = vocabulary;
+  }
   ASSERT_TRUE(config.finalise().ok());
   std::uint64_t ticks = 0;
   options.clock = ClockView{tick_clock, &ticks};
