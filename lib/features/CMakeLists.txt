@@ -8,6 +8,7 @@ lcv_add_module(features
     src/frame_store.cpp
     src/hamming_matcher.cpp
     src/orb_extractor.cpp
+    src/orb_pattern_table.cpp
   PUBLIC_DEPENDS
     lcv::core
     lcv_deps::opencv_core

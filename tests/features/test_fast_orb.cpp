@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -136,36 +137,67 @@ TEST(FastOrb, BinaryAngleAtan2AgreesWithTheLibraryWithinOneUnit) {
   EXPECT_EQ(binary_angle_atan2(7, 7), 8192U);
 }
 
-TEST(FastOrb, OwnPatternIsDeterministicInsideTheDiscWithoutRepeats) {
+TEST(FastOrb, LearnedPatternIsInsideTheDiscWithoutRepeatsAndScalesToSmallerPatches) {
   std::vector<OrbPatternPair> a(FastOrbExtractor::kDescriptorPairs);
-  std::vector<OrbPatternPair> b(FastOrbExtractor::kDescriptorPairs);
-  generate_orb_pattern(31, a.data());
-  generate_orb_pattern(31, b.data());
-  ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(OrbPatternPair)), 0);
-  double spread = 0.0;
+  orb_pattern(31, a.data());
+  ASSERT_EQ(std::memcmp(a.data(), learned_orb_pattern(), a.size() * sizeof(OrbPatternPair)), 0);
   for (std::size_t i = 0; i < a.size(); ++i) {
     const OrbPatternPair& pair = a[i];
     EXPECT_LE(pair.px * pair.px + pair.py * pair.py, 225);
     EXPECT_LE(pair.qx * pair.qx + pair.qy * pair.qy, 225);
-    EXPECT_FALSE(pair.px == pair.qx && pair.py == pair.qy);
+    // The learner's candidates: points at Chebyshev distance >= 5 (non-overlapping 5x5 windows).
+    EXPECT_GE(std::max(std::abs(pair.px - pair.qx), std::abs(pair.py - pair.qy)), 5) << i;
     for (std::size_t j = 0; j < i; ++j) {
-      EXPECT_FALSE(std::memcmp(&a[j], &pair, sizeof(pair)) == 0);
+      const OrbPatternPair& other = a[j];
+      EXPECT_FALSE(std::memcmp(&other, &pair, sizeof(pair)) == 0) << i << " " << j;
+      EXPECT_FALSE(other.px == pair.qx && other.py == pair.qy && other.qx == pair.px &&
+                   other.qy == pair.py)
+          << i << " " << j;
     }
-    spread += pair.px * pair.px + pair.py * pair.py + pair.qx * pair.qx + pair.qy * pair.qy;
   }
-  // Coordinates ~ N(0, 6.2^2) clipped to the disc: RMS about 5.5..6.2 px.
-  const double rms = std::sqrt(spread / (4.0 * static_cast<double>(a.size())));
-  EXPECT_GT(rms, 5.0);
-  EXPECT_LT(rms, 6.5);
-  // Golden: the pattern is part of the descriptor format (the vocabulary depends on it).
+  // Golden: the pattern is part of the descriptor format (the vocabulary depends on it). The
+  // value is in the header of lib/features/src/orb_pattern_table.cpp (lcv_learn_orb_pattern).
   std::uint32_t hash = 2166136261U;
   for (const OrbPatternPair& pair : a) {
     for (const std::int8_t v : {pair.px, pair.py, pair.qx, pair.qy}) {
       hash = (hash ^ static_cast<std::uint8_t>(v)) * 16777619U;
     }
   }
-  std::printf("pattern digest %08x, rms radius %.2f px\n", hash, rms);
-  EXPECT_EQ(hash, 0x43b24c7aU);
+  std::printf("pattern digest %08x\n", hash);
+  EXPECT_EQ(hash, 0x33e285feU);
+  // A smaller patch: every coordinate scaled by patch_size / 31, rounded half away from zero.
+  std::vector<OrbPatternPair> small(FastOrbExtractor::kDescriptorPairs);
+  orb_pattern(16, small.data());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto scaled = [](int v) { return v >= 0 ? (v * 16 + 15) / 31 : -((-v * 16 + 15) / 31); };
+    EXPECT_EQ(small[i].px, scaled(a[i].px));
+    EXPECT_EQ(small[i].py, scaled(a[i].py));
+    EXPECT_EQ(small[i].qx, scaled(a[i].qx));
+    EXPECT_EQ(small[i].qy, scaled(a[i].qy));
+    EXPECT_LE(small[i].px * small[i].px + small[i].py * small[i].py,
+              81);  // radius 15 * 16 / 31 + 1
+    EXPECT_LE(small[i].qx * small[i].qx + small[i].qy * small[i].qy, 81);
+  }
+}
+
+TEST(FastOrb, RotatedPointsAreTheQ14RotationRounded) {
+  for (std::uint32_t bin = 0; bin < FastOrbExtractor::kAngleBins; ++bin) {
+    const double radians = bin * 12.0 * 3.14159265358979323846 / 180.0;
+    for (int y = -15; y <= 15; ++y) {
+      for (int x = -15; x <= 15; ++x) {
+        std::int32_t rx = 0;
+        std::int32_t ry = 0;
+        rotate_orb_point(bin, x, y, &rx, &ry);
+        if (bin == 0) {
+          ASSERT_EQ(rx, x);
+          ASSERT_EQ(ry, y);
+        }
+        // Within a rounding (+ the Q14 error, < 0.002 px) of the exact rotation.
+        EXPECT_LE(std::fabs(rx - (std::cos(radians) * x - std::sin(radians) * y)), 0.502);
+        EXPECT_LE(std::fabs(ry - (std::sin(radians) * x + std::cos(radians) * y)), 0.502);
+      }
+    }
+  }
 }
 
 TEST(FastOrb, SameImageGivesIdenticalFeaturesAndTheGoldenDigest) {
@@ -197,10 +229,12 @@ TEST(FastOrb, SameImageGivesIdenticalFeaturesAndTheGoldenDigest) {
     ASSERT_GE(a.keypoints()[i - 1].response, a.keypoints()[i].response);
   }
   // One digest for every target (x86-64 Release and ASan, aarch64 under qemu): integer arithmetic
-  // and exactly specified float conversions only.
+  // and exactly specified float conversions only. It changes with the pattern table
+  // (lib/features/src/orb_pattern_table.cpp): after regenerating the table, run this test and
+  // commit the printed digest (0xd273995cfe658370 with the former random G II pattern).
   const std::uint64_t hash = digest(a);
   std::printf("features %u, digest %016llx\n", a.count(), static_cast<unsigned long long>(hash));
-  EXPECT_EQ(hash, 0xd273995cfe658370ULL);
+  EXPECT_EQ(hash, 0x915f5975bb996974ULL);
 }
 
 TEST(FastOrb, NoAllocationPerCallOnARealImage) {
@@ -370,8 +404,9 @@ TEST(FastOrb, DescriptorsAreRotationInvariant) {
     }
     std::printf("rotation %.0f deg: %u visible features, %u matches, %u correct\n", degrees,
                 visible, count, correct);
-    // Measured 140 / 186 / 161 correct of 432 / 381 / 444 visible (30, 90, 200 degrees), 96 %
-    // of the matches correct; without steering a 90-degree turn leaves almost no match.
+    // Measured 174 / 201 / 189 correct of 432 / 381 / 444 visible (30, 90, 200 degrees), 98 %
+    // of the matches correct (the random G II pattern: 142 / 179 / 159); without steering a
+    // 90-degree turn leaves almost no match.
     EXPECT_GE(correct * 4U, visible) << degrees;
     EXPECT_GE(correct * 10U, count * 9U) << degrees;
   }
@@ -435,10 +470,10 @@ TEST(FastOrb, QualityOnARealLoopPairNoWorseThanOpenCv) {
                 results[implementation][1][1], results[implementation][2][0],
                 results[implementation][2][1]);
   }
-  // Inliers of the true pairs against OpenCV's (measured: loop pair 53 vs 74, stereo 209 vs 218):
-  // the stereo pair within 10 %, the loop pair (a viewpoint change of about 30 degrees) within
-  // 35 % — the open quality gap of the random pattern against ORB's learned one (docs/vision.md).
-  EXPECT_GE(results[0][0][1] * 100U, results[1][0][1] * 65U);
+  // Inliers of the true pairs against OpenCV's (measured with the learned pattern: loop pair 64 vs
+  // 74, stereo 230 vs 218; the random G II pattern gave 54 and 202): the stereo pair within 10 %,
+  // the loop pair (a viewpoint change of about 30 degrees) within 20 % (docs/vision.md).
+  EXPECT_GE(results[0][0][1] * 100U, results[1][0][1] * 80U);
   EXPECT_GE(results[0][1][1] * 10U, results[1][1][1] * 9U);
   // The different place stays far below the loop pair.
   EXPECT_LT(results[0][2][1] * 3U, results[0][0][1]);

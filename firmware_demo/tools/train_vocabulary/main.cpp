@@ -2,11 +2,13 @@
 //
 //   lcv_train_vocabulary --output vocabulary.lcvvoc [--branching 10] [--depth 4]
 //                        [--iterations 10] [--seed 1] [--features 500]
-//                        [--list images.txt] [FOLDER ...]
+//                        [--extractor opencv|own] [--list images.txt] [FOLDER ...]
 //
 // Every *.pgm file of each FOLDER (not recursive, sorted by name) and every line of the list file
 // (a PGM path; relative paths are relative to the list file's folder; '#' starts a comment) is an
-// image. ORB features (lcv::OrbExtractor, the pipeline's settings) are extracted from each, the
+// image. ORB features (lcv::OrbExtractor, the pipeline's settings; --extractor own: lcv's own
+// FastOrbExtractor, for a vocabulary of the descriptors of `features.extractor: own`, images up to
+// 752x480) are extracted from each, the
 // vocabulary tree is trained on all descriptors and written. Progress goes to stderr; the summary
 // to stdout. The same images, options and seed give a byte-identical file. The output's folder is
 // checked for writability first; the file is written atomically (port's write_file_atomically):
@@ -37,7 +39,7 @@ void usage() {
   std::fprintf(stderr,
                "usage: lcv_train_vocabulary --output FILE [--branching K] [--depth L]\n"
                "                            [--iterations N] [--seed S] [--features F]\n"
-               "                            [--list FILE] [FOLDER ...]\n"
+               "                            [--extractor opencv|own] [--list FILE] [FOLDER ...]\n"
                "  Trains a vocabulary tree (k-majority, idf) on the ORB features of the PGM\n"
                "  images of the folders and/or the list file and writes it to FILE.\n");
 }
@@ -160,6 +162,14 @@ int main(int argc, char** argv) {
     } else if (arg == "--features") {
       orb.max_features = static_cast<std::uint32_t>(number(100000));
       orb.candidate_features = std::max(orb.candidate_features, 3 * orb.max_features);
+    } else if (arg == "--extractor" && has_value) {
+      const std::string name = argv[++i];
+      if (name != "own" && name != "opencv") {
+        std::fprintf(stderr, "error: --extractor must be own or opencv, not '%s'\n", name.c_str());
+        return 2;
+      }
+      orb.implementation =
+          name == "own" ? lcv::OrbImplementation::kOwn : lcv::OrbImplementation::kOpenCv;
     } else if (!arg.empty() && arg[0] == '-') {
       std::fprintf(stderr, "error: unknown option or missing value: %s\n", arg.c_str());
       usage();

@@ -4,8 +4,6 @@
 #include <cstring>
 #include <new>
 
-#include "lcv/core/random.hpp"
-
 namespace lcv {
 
 namespace {
@@ -143,50 +141,28 @@ std::uint32_t binary_angle_atan2(std::int64_t y, std::int64_t x) noexcept {
   return ((turn + 0x8000U) >> 16U) & 0xFFFFU;
 }
 
-void generate_orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept {
-  // Coordinates ~ N(0, (patch_size / 5)^2) (BRIEF, Calonder et al. ECCV 2010, sampling G II): the
-  // sum of 12 uniforms on [0, 2^16) minus 6 * 2^16 has mean 0 and standard deviation 2^16.
-  Pcg32 random(FastOrbExtractor::kPatternSeed, patch_size);
-  const std::int64_t denominator = std::int64_t{5} << 16U;
-  auto draw_point = [&](std::int8_t* out_x, std::int8_t* out_y) {
-    for (;;) {
-      std::int64_t coordinate[2];
-      for (std::int64_t& value : coordinate) {
-        std::int64_t sum = 0;
-        for (int k = 0; k < 12; ++k) {
-          sum += random.uniform_below(1U << 16U);
-        }
-        value = divide_rounded((sum - (std::int64_t{6} << 16U)) * patch_size, denominator);
-      }
-      const std::int64_t radius = FastOrbExtractor::kPatchRadius;
-      if (coordinate[0] * coordinate[0] + coordinate[1] * coordinate[1] <= radius * radius) {
-        *out_x = static_cast<std::int8_t>(coordinate[0]);
-        *out_y = static_cast<std::int8_t>(coordinate[1]);
-        return;
-      }
-    }
-  };
-  std::uint32_t count = 0;
-  while (count < FastOrbExtractor::kDescriptorPairs) {
-    OrbPatternPair pair;
-    draw_point(&pair.px, &pair.py);
-    draw_point(&pair.qx, &pair.qy);
-    if (pair.px == pair.qx && pair.py == pair.qy) {
+void orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept {
+  const OrbPatternPair* const table = learned_orb_pattern();
+  const std::int64_t full = 2 * FastOrbExtractor::kPatchRadius + 1;  // 31
+  for (std::uint32_t i = 0; i < FastOrbExtractor::kDescriptorPairs; ++i) {
+    if (patch_size >= full) {
+      pairs[i] = table[i];
       continue;
     }
-    bool repeated = false;
-    for (std::uint32_t i = 0; i < count && !repeated; ++i) {
-      const OrbPatternPair& other = pairs[i];
-      const bool same =
-          other.px == pair.px && other.py == pair.py && other.qx == pair.qx && other.qy == pair.qy;
-      const bool swapped =
-          other.px == pair.qx && other.py == pair.qy && other.qx == pair.px && other.qy == pair.py;
-      repeated = same || swapped;
-    }
-    if (!repeated) {
-      pairs[count++] = pair;
-    }
+    auto scale = [patch_size, full](std::int8_t v) {
+      return static_cast<std::int8_t>(divide_rounded(std::int64_t{v} * patch_size, full));
+    };
+    pairs[i] = OrbPatternPair{scale(table[i].px), scale(table[i].py), scale(table[i].qx),
+                              scale(table[i].qy)};
   }
+}
+
+void rotate_orb_point(std::uint32_t bin, std::int32_t x, std::int32_t y, std::int32_t* rotated_x,
+                      std::int32_t* rotated_y) noexcept {
+  const std::int64_t c = kBinCosSin[bin % FastOrbExtractor::kAngleBins][0];
+  const std::int64_t s = kBinCosSin[bin % FastOrbExtractor::kAngleBins][1];
+  *rotated_x = static_cast<std::int32_t>(divide_rounded(c * x - s * y, 16384));
+  *rotated_y = static_cast<std::int32_t>(divide_rounded(s * x + c * y, 16384));
 }
 
 FastOrbExtractor::FastOrbExtractor() noexcept = default;
@@ -275,11 +251,12 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   order_.reset(new (std::nothrow) std::uint32_t[candidate_capacity_]());
   taken_.reset(new (std::nothrow) std::uint8_t[candidate_capacity_]());
   selected_.reset(new (std::nothrow) std::uint32_t[options.max_features]());
+  bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
   cell_counts_.reset(new (std::nothrow) std::uint32_t[cells_]());
   rotated_.reset(new (std::nothrow) OrbPatternPair[std::size_t{kAngleBins} * kDescriptorPairs]());
   if (!pyramid_ || !smoothed_ || !row_work_ || !smooth_row_ || !resize_x_ || !scores_ ||
       !column_cell_ || !heaps_ || !heap_sizes_ || !candidates_ || !order_ || !taken_ ||
-      !selected_ || !cell_counts_ || !rotated_) {
+      !selected_ || !bins_ || !cell_counts_ || !rotated_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
@@ -287,20 +264,22 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   storage_bytes_ = (pixels - level0) + pixels * 2U + (width + 1U) * 4U + width * 2U + width * 4U +
                    3U * width * 2U + 3U * width * 2U + width * 2U + candidate_capacity_ * 8U +
                    std::size_t{levels_} * cells_ * 2U + candidate_capacity_ * sizeof(Candidate) +
-                   candidate_capacity_ * 5U + options.max_features * 4U + cells_ * 4U +
+                   candidate_capacity_ * 5U + options.max_features * 5U + cells_ * 4U +
                    std::size_t{kAngleBins} * kDescriptorPairs * sizeof(OrbPatternPair);
   // The pattern, and its rotations by k * 12 degrees (Q14, rounded to the nearest pixel).
-  generate_orb_pattern(options.patch_size, rotated_.get());
+  orb_pattern(options.patch_size, rotated_.get());
   for (std::uint32_t bin = 1; bin < kAngleBins; ++bin) {
-    const std::int64_t c = kBinCosSin[bin][0];
-    const std::int64_t s = kBinCosSin[bin][1];
     for (std::uint32_t i = 0; i < kDescriptorPairs; ++i) {
       const OrbPatternPair& base = rotated_[i];
-      OrbPatternPair& out = rotated_[bin * kDescriptorPairs + i];
-      out.px = static_cast<std::int8_t>(divide_rounded(c * base.px - s * base.py, 16384));
-      out.py = static_cast<std::int8_t>(divide_rounded(s * base.px + c * base.py, 16384));
-      out.qx = static_cast<std::int8_t>(divide_rounded(c * base.qx - s * base.qy, 16384));
-      out.qy = static_cast<std::int8_t>(divide_rounded(s * base.qx + c * base.qy, 16384));
+      std::int32_t px = 0;
+      std::int32_t py = 0;
+      std::int32_t qx = 0;
+      std::int32_t qy = 0;
+      rotate_orb_point(bin, base.px, base.py, &px, &py);
+      rotate_orb_point(bin, base.qx, base.qy, &qx, &qy);
+      rotated_[bin * kDescriptorPairs + i] =
+          OrbPatternPair{static_cast<std::int8_t>(px), static_cast<std::int8_t>(py),
+                         static_cast<std::int8_t>(qx), static_cast<std::int8_t>(qy)};
     }
   }
   // Disc of the intensity centroid: |dx| <= half_width[|dy|], dx^2 + dy^2 <= R^2 + R.
@@ -322,6 +301,30 @@ std::uint32_t FastOrbExtractor::last_cell_fill(std::uint32_t level, std::uint32_
     return 0;
   }
   return heap_sizes_[std::size_t{level} * cells_ + row * options_.grid_columns + column];
+}
+
+bool FastOrbExtractor::last_feature_origin(std::uint32_t index,
+                                           FastOrbFeatureOrigin* origin) const noexcept {
+  if (origin == nullptr || index >= last_count_) {
+    return false;
+  }
+  const Candidate& candidate = candidates_[selected_[index]];
+  origin->level = candidate.level;
+  origin->x = static_cast<std::uint32_t>(candidate.key & 0xFFFFFU);
+  origin->y = static_cast<std::uint32_t>((candidate.key >> 20U) & 0xFFFFFU);
+  origin->angle_bin = bins_[index];
+  return true;
+}
+
+const std::uint16_t* FastOrbExtractor::last_smoothed_level(std::uint32_t level,
+                                                           std::uint32_t* width,
+                                                           std::uint32_t* height) const noexcept {
+  if (level >= last_levels_ || width == nullptr || height == nullptr) {
+    return nullptr;
+  }
+  *width = geometry_[level].width;
+  *height = geometry_[level].height;
+  return geometry_[level].smoothed;
 }
 
 FastOrbWork FastOrbExtractor::work_bound(std::uint32_t width, std::uint32_t height) const noexcept {
@@ -700,8 +703,7 @@ void FastOrbExtractor::select_level(std::uint32_t level, std::uint32_t quota,
   }
 }
 
-void FastOrbExtractor::describe(const Candidate& candidate, Keypoint* keypoint,
-                                Descriptor256* descriptor) const noexcept {
+std::uint32_t FastOrbExtractor::orientation(const Candidate& candidate) const noexcept {
   const LevelGeometry& geometry = geometry_[candidate.level];
   const auto x = static_cast<std::int32_t>(candidate.key & 0xFFFFFU);
   const auto y = static_cast<std::int32_t>((candidate.key >> 20U) & 0xFFFFFU);
@@ -722,7 +724,15 @@ void FastOrbExtractor::describe(const Candidate& candidate, Keypoint* keypoint,
     m10 += row_moment;
     m01 += std::int64_t{dy} * row_sum;
   }
-  const std::uint32_t angle = binary_angle_atan2(m01, m10);
+  return binary_angle_atan2(m01, m10);
+}
+
+std::uint32_t FastOrbExtractor::describe(const Candidate& candidate, Keypoint* keypoint,
+                                         Descriptor256* descriptor) const noexcept {
+  const LevelGeometry& geometry = geometry_[candidate.level];
+  const auto x = static_cast<std::int32_t>(candidate.key & 0xFFFFFU);
+  const auto y = static_cast<std::int32_t>((candidate.key >> 20U) & 0xFFFFFU);
+  const std::uint32_t angle = orientation(candidate);
   const std::uint32_t bin = ((angle * kAngleBins + 0x8000U) >> 16U) % kAngleBins;
   const OrbPatternPair* const pattern = rotated_.get() + std::size_t{bin} * kDescriptorPairs;
   const auto smooth_stride = static_cast<std::ptrdiff_t>(geometry.width);
@@ -746,6 +756,7 @@ void FastOrbExtractor::describe(const Candidate& candidate, Keypoint* keypoint,
   keypoint->response = static_cast<float>(static_cast<double>(candidate.harris) * 0x1p-20);
   keypoint->angle = static_cast<float>(angle) * (360.0F / 65536.0F);
   keypoint->octave = static_cast<std::int32_t>(candidate.level);
+  return bin;
 }
 
 Status FastOrbExtractor::extract(const cv::Mat& image, FeatureSet* features) noexcept {
@@ -785,6 +796,8 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
   }
   work_ = FastOrbWork{};
   candidate_count_ = 0;
+  last_count_ = 0;
+  last_levels_ = 0;
   geometry_[0] = LevelGeometry{width, height, stride, pixels, nullptr, true};
   std::uint32_t usable_levels = 1;
   for (std::uint32_t l = 1; l < levels_; ++l) {
@@ -835,9 +848,12 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
   Keypoint* const keypoints = features->keypoints();
   Descriptor256* const descriptors = features->descriptors();
   for (std::uint32_t i = 0; i < kept; ++i) {
-    describe(candidates[selected_[i]], &keypoints[i], &descriptors[i]);
+    bins_[i] = static_cast<std::uint8_t>(
+        describe(candidates[selected_[i]], &keypoints[i], &descriptors[i]));
   }
   work_.descriptors = kept;
+  last_count_ = kept;
+  last_levels_ = usable_levels;
   features->set_count(kept);
   features->set_image_size(width, height);
   // Cells of the level-0 grid at the bucketing quota.

@@ -34,11 +34,13 @@
 //      kernel [1 8 28 56 70 56 28 8 1]^2 (sigma = sqrt 2; integer: the vertical pass divided by
 //      256 with truncation, the horizontal one kept as a 16-bit sum), with the
 //      pattern rotated to the nearest of kAngleBins = 30 bins of 12 degrees (tables rotated at
-//      init() with Q14 cos/sin constants, no libm). The pattern is lcv's own: 256 pairs of points
-//      drawn by generate_orb_pattern() (Pcg32 seeded with kPatternSeed, coordinates ~ N(0,
-//      (patch_size/5)^2) by the sum of 12 uniforms — BRIEF's sampling G II — rounded, inside the
-//      disc of radius 15, no repeated pair). Bit i of byte j is comparison 8 j + i (OpenCV's byte
-//      order).
+//      init() with Q14 cos/sin constants, no libm: rotate_orb_point()). The pattern is lcv's own,
+//      learned (rBRIEF, ORB section 4.3) by lcv's tool lcv_learn_orb_pattern on oriented patches
+//      of this extractor's own features on EuRoC and rendered campus frames, and committed as a
+//      table (src/orb_pattern_table.cpp, whose header says how to regenerate it; docs/vision.md):
+//      256 pairs of points inside the disc of radius 15, no repeated pair, greedily chosen for a
+//      mean near 1/2 and a low correlation with each other. Bit i of byte j is comparison 8 j + i
+//      (OpenCV's byte order).
 //   8. Output by decreasing response (ties by level, row, column). Keypoint::x, y are level-0 pixel
 //      coordinates ((x_l + 1/2) * W / w_l - 1/2), octave = l, response = R * 2^-20.
 //   Everything on the decision path is integer (or IEEE float/double multiply, divide and
@@ -94,9 +96,27 @@ struct OrbPatternPair {
   std::int8_t qy = 0;
 };
 
-/// lcv's own 256-pair sampling pattern, generated deterministically (see the header comment):
-/// writes kDescriptorPairs pairs. patch_size in [8, 31].
-void generate_orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept;
+/// lcv's own learned 256-pair sampling pattern (the committed table of orb_pattern_table.cpp) for
+/// patch_size 31; a smaller patch scales each coordinate by patch_size / 31 (rounded half away from
+/// zero). Writes kDescriptorPairs pairs. patch_size in [8, 31].
+void orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept;
+
+/// The committed table itself (kDescriptorPairs pairs, patch size 31, unrotated).
+[[nodiscard]] const OrbPatternPair* learned_orb_pattern() noexcept;
+
+/// (x, y) rotated by bin * 12 degrees (bin < kAngleBins) as init() rotates the pattern: Q14 cos and
+/// sin constants, each coordinate rounded half away from zero. Bin 0 is the identity.
+void rotate_orb_point(std::uint32_t bin, std::int32_t x, std::int32_t y, std::int32_t* rotated_x,
+                      std::int32_t* rotated_y) noexcept;
+
+/// Where a feature of the last extract() call was described
+/// (FastOrbExtractor::last_feature_origin).
+struct FastOrbFeatureOrigin {
+  std::uint32_t level = 0;
+  std::uint32_t x = 0;          ///< column at its level
+  std::uint32_t y = 0;          ///< row at its level
+  std::uint32_t angle_bin = 0;  ///< the pattern rotation used, in [0, kAngleBins)
+};
 
 /// Own atan2 in integers: the angle of (x, y) as a binary angle, 2^16 = one turn, in [0, 2^16),
 /// rounded to the nearest unit (24 CORDIC steps, error < 1 unit = 0.0055 degree). (0, 0) -> 0.
@@ -109,7 +129,6 @@ class FastOrbExtractor {
   static constexpr std::int32_t kPatchRadius = 15;  ///< orientation disc and pattern disc
   /// Smallest border: pattern disc (15) + rounding of the rotation (1) + smoothing (4) + 1.
   static constexpr std::uint32_t kMinimumBorder = 21;
-  static constexpr std::uint64_t kPatternSeed = 0x4c43564f52423031ULL;  // "LCVORB01"
   static constexpr std::uint32_t kMaxLevels = 16;
 
   FastOrbExtractor() noexcept;
@@ -146,6 +165,16 @@ class FastOrbExtractor {
                                              std::uint32_t row) const noexcept;
   /// The pattern (kDescriptorPairs pairs, unrotated).
   [[nodiscard]] const OrbPatternPair* pattern() const noexcept { return rotated_.get(); }
+  /// Level, level position and angle bin of output feature `index` of the last extract() call
+  /// (for the pattern learner and the tests: the bin the descriptor used).
+  /// false if index >= the last call's feature count.
+  [[nodiscard]] bool last_feature_origin(std::uint32_t index,
+                                         FastOrbFeatureOrigin* origin) const noexcept;
+  /// The smoothed level `level` of the last extract() call, the image the binary tests read (9x9
+  /// binomial sums, row stride = width, defined on [4, width - 4) x [4, height - 4)); nullptr if
+  /// the last call did not build that level.
+  [[nodiscard]] const std::uint16_t* last_smoothed_level(std::uint32_t level, std::uint32_t* width,
+                                                         std::uint32_t* height) const noexcept;
   [[nodiscard]] std::size_t storage_bytes() const noexcept { return storage_bytes_; }
   [[nodiscard]] std::uint32_t border() const noexcept { return border_; }
 
@@ -170,8 +199,10 @@ class FastOrbExtractor {
   void smooth_level(std::uint32_t level) noexcept;
   void detect_level(std::uint32_t level) noexcept;
   void select_level(std::uint32_t level, std::uint32_t quota, std::uint32_t* kept) noexcept;
-  void describe(const Candidate& candidate, Keypoint* keypoint,
-                Descriptor256* descriptor) const noexcept;
+  [[nodiscard]] std::uint32_t orientation(const Candidate& candidate) const noexcept;
+  // Writes the keypoint and descriptor, returns the angle bin of the pattern used.
+  std::uint32_t describe(const Candidate& candidate, Keypoint* keypoint,
+                         Descriptor256* descriptor) const noexcept;
 
   OrbOptions options_;
   bool initialised_ = false;
@@ -202,12 +233,15 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint32_t[]> order_;
   std::unique_ptr<std::uint8_t[]> taken_;
   std::unique_ptr<std::uint32_t[]> selected_;  // candidate indices of the output
+  std::unique_ptr<std::uint8_t[]> bins_;       // angle bin of each output feature
   std::unique_ptr<std::uint32_t[]> cell_counts_;
   std::unique_ptr<OrbPatternPair[]> rotated_;  // kAngleBins x kDescriptorPairs
   std::int32_t disc_half_width_[kPatchRadius + 1] = {};
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;
+  std::uint32_t last_count_ = 0;   // features of the last call
+  std::uint32_t last_levels_ = 0;  // levels the last call smoothed
   std::size_t storage_bytes_ = 0;
   FastOrbWork work_;
 };
