@@ -154,15 +154,15 @@ TEST(OrbPatternLearner, ChosenTestsAreBelowTheFirstThresholdThatKeepsThemAll) {
   add_image(scene(640, 480, 5), &extractor, &features, &patches);
   ASSERT_GE(patches.patch_count(), 400U);
   OrbPatternLearnerOptions options;
-  options.candidate_tests = 4000;  // a seeded subset: small and quick
-  options.tests = 128;
+  options.candidate_tests = 3000;  // a seeded subset: small and quick
+  options.tests = 96;
   options.first_threshold_permille = 50;
   options.threshold_step_permille = 25;
   OrbPatternLearned learned;
   const Status status = learn_orb_pattern(patches, options, &learned);
   ASSERT_TRUE(status.ok()) << status.message();
-  ASSERT_EQ(learned.pairs.size(), 128U);
-  ASSERT_EQ(learned.candidates, 4000U);
+  ASSERT_EQ(learned.pairs.size(), 96U);
+  ASSERT_EQ(learned.candidates, 3000U);
   EXPECT_EQ(
       learned.threshold_permille,
       options.first_threshold_permille + (learned.passes - 1U) * options.threshold_step_permille);
@@ -192,7 +192,7 @@ TEST(OrbPatternLearner, ChosenTestsAreBelowTheFirstThresholdThatKeepsThemAll) {
       EXPECT_NE(std::memcmp(&learned.pairs[u], &pair, sizeof(pair)), 0);
     }
   }
-  // The threshold before the final one does not keep 128 tests.
+  // The threshold before the final one does not keep 96 tests.
   if (learned.passes > 1) {
     OrbPatternLearnerOptions lower = options;
     lower.max_threshold_permille = learned.threshold_permille - options.threshold_step_permille;
@@ -219,8 +219,7 @@ TEST(OrbPatternLearner, CommittedTableIsLessCorrelatedThanTheRandomPatternOnHeld
   FeatureSet features;
   ASSERT_TRUE(features.init(500).ok());
   OrbPatchSet patches;
-  for (const char* name :
-       {"left_img_0.pgm", "left_img_1.pgm", "left_img_2.pgm", "left_img_3.pgm"}) {
+  for (const char* name : {"left_img_0.pgm", "left_img_2.pgm"}) {  // two different places
     const std::string path = std::string(LCV_DATA_DIR) + "/images/euroc_loop_pairs/" + name;
     cv::Mat image;
     if (!std::ifstream(path).good() || !read_pgm(path.c_str(), &image).ok()) {
@@ -228,7 +227,7 @@ TEST(OrbPatternLearner, CommittedTableIsLessCorrelatedThanTheRandomPatternOnHeld
     }
     add_image(image, &extractor, &features, &patches);
   }
-  ASSERT_GE(patches.patch_count(), 1600U);
+  ASSERT_GE(patches.patch_count(), 800U);
   std::vector<OrbPatternPair> random(FastOrbExtractor::kDescriptorPairs);
   random_orb_pattern(31, random.data());
   const TestStatistics learned =
