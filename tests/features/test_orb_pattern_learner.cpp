@@ -137,7 +137,7 @@ TEST(OrbPatternLearner, PatchesGiveExactlyTheExtractorsDescriptorBits) {
     const std::uint8_t* const bytes =
         reinterpret_cast<const std::uint8_t*>(features.descriptors()[i].words);
     for (std::uint32_t t = 0; t < FastOrbExtractor::kDescriptorPairs; ++t) {
-      const bool expected = ((bytes[t / 8U] >> (t % 8U)) & 1U) != 0;
+      const bool expected = ((static_cast<std::uint32_t>(bytes[t / 8U]) >> (t % 8U)) & 1U) != 0;
       ASSERT_EQ(patches.bit(learned_orb_pattern()[t], i), expected) << i << " " << t;
       ones += expected ? 1U : 0U;
     }

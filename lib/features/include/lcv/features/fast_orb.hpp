@@ -49,8 +49,11 @@
 //
 // Contract
 // - init(options) allocates everything (pyramid and smoothed levels for max_image_width x
-//   max_image_height, heaps, candidates, rotated patterns): storage_bytes() reports it, about
-//   3 * W * H * (1 + s^-2 + s^-4 + ...) bytes, 3.5 MB for 752x480 with 8 levels of 1.2.
+//   max_image_height, heaps, candidates, rotated patterns, one angle-bin byte per feature):
+//   storage_bytes() reports it, about 3 * W * H * (1 + s^-2 + s^-4 + ...) bytes, 3.5 MB for
+//   752x480 with 8 levels of 1.2.
+// - last_feature_origin() and last_smoothed_level() read what the last extract() left (O(1), no
+//   allocation); the smoothed levels stay valid until the next extract() or init().
 // - extract() allocates nothing, throws nothing (noexcept), and its work is bounded by constants
 //   of the configuration and the image size, not by its texture (work_bound(), FastOrbWork):
 //     pixels tested <= sum_l (w_l - 2 b)(h_l - 2 b)            (every detection pixel, always)
