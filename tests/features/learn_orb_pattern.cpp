@@ -3,7 +3,7 @@
 // lib/features/src/orb_pattern_table.cpp.
 //
 //   lcv_learn_orb_pattern [--output FILE] [--patches N] [--candidates M] [--campus-frames F]
-//                         [--campus-seed S]
+//                         [--campus-seed S] [--max-bias B]
 //
 // Training patches, all from FastOrbExtractor itself (OrbOptions{}: 500 features, 8 levels of 1.2,
 // its detector, orientation and angle bins; the pattern does not influence them):
@@ -15,7 +15,9 @@
 // From each image it takes `per image` features evenly spread over the response order (feature
 // floor(k * count / per_image), k = 0 .. per_image - 1), per_image = ceil(half / images). Images
 // decode and render bit-identically on every machine (docs/simulator.md) and the learner is
-// integer-only, so the same arguments give the same table. Without --output the table is only
+// integer-only, so the same arguments give the same table. --candidates M: a seeded subset of the
+// candidate tests (0: all); --max-bias B: only candidates with |mean - 1/2| <= B / 1000 (0: all;
+// an experiment, not used for the committed table). Without --output the table is only
 // reported. Progress and the report go to stdout. Exit codes: 0 done, 1 error, 2 usage.
 #include <algorithm>
 #include <cerrno>
@@ -39,9 +41,10 @@
 namespace {
 
 void usage() {
-  std::fprintf(stderr,
-               "usage: lcv_learn_orb_pattern [--output FILE] [--patches N] [--candidates M]\n"
-               "                             [--campus-frames F] [--campus-seed S]\n");
+  std::fprintf(
+      stderr,
+      "usage: lcv_learn_orb_pattern [--output FILE] [--patches N] [--candidates M]\n"
+      "                             [--campus-frames F] [--campus-seed S] [--max-bias B]\n");
 }
 
 std::vector<cv::Mat> load_euroc() {
