@@ -53,7 +53,7 @@ report="$run/report.json"
 [ -f "$report" ] || fail "no report.json"
 [ -f "$run/manifest.json" ] || fail "no manifest.json (output set incomplete)"
 
-processed=$(key "$report" frames)
+processed=$(key "$report" frames_processed_this_run)
 corrupt=$(key "$report" corrupt_frames)
 dropped=$(key "$report" frames_dropped_capture)
 camera_frames=$(nested "$report" camera frames)
