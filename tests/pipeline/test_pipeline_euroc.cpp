@@ -3,6 +3,8 @@
 // cameras' sensor.yaml).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -206,11 +208,18 @@ TEST_F(PipelineEuroc, CorruptFrameIsCountedAndSkipped) {
 TEST_F(PipelineEuroc, SameFramesSameDecisions) {
   std::vector<std::uint32_t> inliers[2];
   std::vector<double> x[2];
+#if defined(LCV_SHORT_SIMULATION)
+  // Under the sanitizers and qemu-aarch64 (two runs of all 95 frames took 350-600 s under qemu):
+  // the first 50 frames, verifications included.
+  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 50);
+#else
+  const std::size_t frames = frames_.planar.size();
+#endif
   for (int run = 0; run < 2; ++run) {
     std::uint64_t ticks = 0;
     Pipeline pipeline;
     ASSERT_TRUE(pipeline.init(euroc_options(root_, &ticks)).ok());
-    for (std::size_t f = 0; f < frames_.planar.size(); ++f) {
+    for (std::size_t f = 0; f < frames; ++f) {
       FrameResult result;
       ASSERT_TRUE(pipeline.process(planar_frame(frames_, f), &result).ok());
       const StepReport& step = pipeline.last_step();
