@@ -212,6 +212,17 @@ TEST(Yaml, InputsOnWhichOpenCvLoopedForeverAreErrors) {
   }
 }
 
+TEST(Yaml, ALongRunOfBlanksIsReadOnce) {
+  // Review finding: the tab check rescanned the rest of the blanks for every tab, so a blank line
+  // of n tabs cost n^2 / 2 steps (200 000 tabs: 27 s; this 1 MB line: about 12 minutes, past
+  // ctest's 600-s limit). Now one pass.
+  YamlNode root;
+  const std::string tabs(1000000, '\t');
+  ASSERT_TRUE(parse(tabs + "\na: 1\n", &root).ok());  // a blank line, then content
+  EXPECT_EQ(root.find("a")->integer(), 1);
+  expect_error(tabs + "a: 1\n", "line 1", "tab in the indentation");
+}
+
 TEST(Yaml, FilesAreRegularAndBounded) {
   YamlNode root;
   EXPECT_EQ(lcv::parse_yaml_file("/nonexistent/x.yaml", &root).code(), lcv::StatusCode::kNotFound);

@@ -283,22 +283,20 @@ class YamlParser {
   // when the cursor is at its start or before its content); blank and comment lines are skipped.
   Status skip_to_content() {
     while (!at_end()) {
-      const std::size_t start = pos_;
-      bool indenting = column_of(start) == 0;
+      // A tab is fine on a blank or comment line; in an indentation it is an error. One pass
+      // over the blanks (a line of a million tabs is looked at once).
+      const bool indenting = current_column() == 0;
+      std::size_t first_tab = text_.size();
       while (!at_end() && is_blank(text_[pos_])) {
-        if (text_[pos_] == '\t' && indenting) {
-          // A tab is fine on a blank or comment line; in an indentation it is an error.
-          std::size_t k = pos_;
-          while (k < text_.size() && is_blank(text_[k])) {
-            ++k;
-          }
-          if (!at_line_end_char(k) && !(text_[k] == '#')) {
-            return error_at(pos_, "malformed YAML: a tab in the indentation (use spaces)");
-          }
+        if (text_[pos_] == '\t' && first_tab == text_.size()) {
+          first_tab = pos_;
         }
         ++pos_;
       }
-      indenting = false;
+      const bool content = !at_line_end_char(pos_) && text_[pos_] != '#';
+      if (indenting && content && first_tab != text_.size()) {
+        return error_at(first_tab, "malformed YAML: a tab in the indentation (use spaces)");
+      }
       if (at_line_end_char(pos_) || comment_at(pos_)) {
         next_line();
         continue;
@@ -413,17 +411,20 @@ class YamlParser {
     }
   }
 
+  // A quoted scalar at the cursor to `node` (always a string).
+  Status read_quoted_scalar(YamlNode* node) {
+    node->line_ = line_of(pos_);
+    LCV_RETURN_IF_ERROR(read_quoted(&node->text_));
+    node->kind_ = YamlNode::Kind::kString;
+    return Status();
+  }
+
   // A scalar that is the whole rest of a block line (plain or quoted) to `node`; the cursor stays
   // at the line end or the comment.
   Status read_block_scalar(YamlNode* node) {
     const std::size_t begin = pos_;
     if (peek() == '"' || peek() == '\'') {
-      std::string text;
-      LCV_RETURN_IF_ERROR(read_quoted(&text));
-      node->kind_ = YamlNode::Kind::kString;
-      node->line_ = line_of(begin);
-      node->text_ = std::move(text);
-      return Status();
+      return read_quoted_scalar(node);
     }
     std::size_t end = pos_;
     while (!at_line_end_char(end) && !comment_at(end)) {
@@ -716,13 +717,7 @@ class YamlParser {
       return parse_flow(depth, path, node);
     }
     if (peek() == '"' || peek() == '\'') {
-      const std::size_t begin = pos_;
-      std::string text;
-      LCV_RETURN_IF_ERROR(read_quoted(&text));
-      node->kind_ = YamlNode::Kind::kString;
-      node->line_ = line_of(begin);
-      node->text_ = std::move(text);
-      return Status();
+      return read_quoted_scalar(node);
     }
     return read_flow_plain(node);
   }
