@@ -77,3 +77,60 @@ TEST(MainMap, RefusesLoopsBeyondCapacityAndUnknownFrames) {
   EXPECT_FALSE(map.add_loop(46, 3));  // capacity
   EXPECT_EQ(map.dropped_loops(), 3U);
 }
+
+// The online map's solver re-analyses only when the map outgrows the analysed headroom: one
+// revisit whose loops advance two windows at a time stays inside reserve_loop_band = 2, and 80
+// windows inside reserve_windows = 128, so 30 slices need one analysis (the first); without
+// headroom every slice after a new loop re-analyses.
+TEST(MainMap, SliceSolvesReanalyseOnlyWhenTheMapOutgrowsTheHeadroom) {
+  constexpr std::uint32_t kFrames = 800;
+  const std::vector<lcv::SE2> poses = odometry_poses(kFrames);
+  double odometry_error = 0.0;
+  for (std::uint32_t f = 0; f < kFrames; ++f) {
+    odometry_error += (poses[f].translation() - SquareWorld::truth(f)).squaredNorm();
+  }
+  odometry_error = std::sqrt(odometry_error / kFrames);
+  std::vector<double> errors;
+  for (const bool headroom : {true, false}) {
+    lcv::MainMapOptions options;
+    options.max_windows = kFrames / 10 + 1;
+    options.max_loops = 200;
+    if (!headroom) {
+      options.reserve_windows = 0;
+      options.reserve_loop_band = 0;
+    }
+    lcv::MainMap map;
+    ASSERT_TRUE(map.init(options).ok());
+    std::uint64_t slices = 0;
+    std::uint64_t allocations_after_first = 0;
+    std::uint64_t extended = 0;
+    for (std::uint32_t f = 0; f < kFrames; ++f) {
+      map.add_frame(poses[f], f * 1.0);
+      if (f >= 200 && f % 20 == 5) {
+        ASSERT_TRUE(map.add_loop(f, f - 200));
+        lcv::pose_graph::Summary summary;
+        lcv::test::AllocationGuard guard;
+        ASSERT_TRUE(map.solve_slice(5, &summary).ok());
+        if (slices > 0) {
+          allocations_after_first += guard.allocations();
+        }
+        extended += summary.pattern_extended ? 1U : 0U;
+        ++slices;
+      }
+    }
+    EXPECT_EQ(slices, 30U);
+    if (headroom) {
+      EXPECT_EQ(map.reanalyses(), 1U);
+      EXPECT_EQ(extended, 29U);
+      EXPECT_EQ(allocations_after_first, 0U);
+    } else {
+      EXPECT_EQ(map.reanalyses(), 30U);
+      EXPECT_EQ(extended, 0U);
+      EXPECT_GT(allocations_after_first, 0U);
+    }
+    errors.push_back(rms_error(map, poses));
+  }
+  // The same answer either way (the reserved variables are uncoupled), and loops that help.
+  EXPECT_NEAR(errors[0], errors[1], 1e-9);
+  EXPECT_LT(errors[0], 0.5 * odometry_error) << errors[0] << " vs odometry " << odometry_error;
+}

@@ -205,10 +205,12 @@ TEST(CaptureThread, LatestWinsCountsDriverAndMailboxDropsForAConsumerThatIsLate)
   // frames overwritten in the mailbox and 3 lost in the driver; before 43: sequence 42.
   const std::uint64_t expected_sequence[] = {40, 41, 43};
   const std::uint64_t expected_dropped[] = {40, 0, 1};
+  // state() turns final just before the mailbox closes (so that a consumer which gets kNotFound
+  // reads the final state): the drain waits for the close rather than polling with timeout 0.
   std::uint64_t delivered = 0;
   for (;;) {
     const MailboxFrame* frame = nullptr;
-    const Status status = capture.mailbox().acquire(&frame, 0);
+    const Status status = capture.mailbox().acquire(&frame, 5000);
     if (status.code() == StatusCode::kNotFound) {
       break;
     }

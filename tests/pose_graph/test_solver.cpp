@@ -293,6 +293,176 @@ TEST(Solver, AddingEdgesRebuildsThePatternThenReSolvesWithoutIt) {
   EXPECT_FALSE(summary.pattern_rebuilt);
 }
 
+// Headroom (Options::reserve_nodes, reserve_loop_band): a graph that grows as an online map grows
+// -- nodes appended with their odometry, the next loops of a revisit beside the last one -- is
+// solved on the analysis it has, allocation-free, with the answer a fresh solver gives; growth
+// outside the headroom, or a node fixed, re-analyses.
+namespace {
+
+void append_chain_node(pg::Graph2d* graph, int node, double drift) {
+  ASSERT_TRUE(graph->add_node(SE2(1.0 * node + drift * node, 0.05 * node, 0.0), node).ok());
+  ASSERT_TRUE(
+      graph->add_edge(node - 1, node, SE2(1.0, 0.0, 0.0), Eigen::Matrix3d::Identity()).ok());
+}
+
+void add_loop(pg::Graph2d* graph, int from, int to) {
+  // Node `to` seen from `from` at the true offset of a straight chain of 1 m steps.
+  ASSERT_TRUE(graph
+                  ->add_edge(from, to, SE2(1.0 * (to - from), 0.0, 0.0),
+                             Eigen::Matrix3d::Identity() * 4.0, pg::EdgeKind::kLoop)
+                  .ok());
+}
+
+void expect_same_estimates(const pg::Graph2d& a, const pg::Graph2d& b) {
+  ASSERT_EQ(a.node_count(), b.node_count());
+  for (std::size_t node = 0; node < a.node_count(); ++node) {
+    const auto index = static_cast<pg::NodeIndex>(node);
+    EXPECT_NEAR(a.estimate(index).x(), b.estimate(index).x(), 1e-9) << node;
+    EXPECT_NEAR(a.estimate(index).y(), b.estimate(index).y(), 1e-9) << node;
+    EXPECT_NEAR(a.estimate(index).angle(), b.estimate(index).angle(), 1e-9) << node;
+  }
+}
+
+// Solves a copy of `graph` with a solver analysed for exactly its pattern.
+pg::Graph2d fresh_solution(const pg::Graph2d& graph, const pg::Options& options) {
+  pg::Graph2d copy = graph;
+  pg::Options exact = options;
+  exact.reserve_nodes = 0;
+  exact.reserve_loop_band = 0;
+  pg::Solver2d solver;
+  EXPECT_TRUE(solver.init(copy, exact).ok());
+  pg::Summary summary;
+  EXPECT_TRUE(solver.solve(copy, &summary).ok());
+  return copy;
+}
+
+}  // namespace
+
+TEST(Solver, AGraphGrowingInsideItsHeadroomIsSolvedOnTheSameAnalysisWithoutAllocating) {
+  ASSERT_TRUE(lcv::test::allocation_counting_active());
+  pg::Graph2d graph;
+  ASSERT_TRUE(graph.init(64, 256).ok());
+  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
+  ASSERT_TRUE(graph.set_fixed(0, true).ok());
+  for (int node = 1; node < 20; ++node) {
+    append_chain_node(&graph, node, 0.02);
+  }
+  add_loop(&graph, 3, 19);  // the start of a revisit
+  pg::Options options;
+  options.reserve_nodes = 16;
+  options.reserve_loop_band = 2;
+  options.max_iterations = 50;
+  pg::Solver2d solver;
+  ASSERT_TRUE(solver.init(graph, options).ok());
+  pg::Summary summary;
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_FALSE(summary.pattern_rebuilt);
+  EXPECT_FALSE(summary.pattern_extended);
+  EXPECT_EQ(summary.variables, 19U * 3U);  // the reserved nodes are not counted as unknowns
+
+  // The drive goes on: 10 new nodes (inside the 16 reserved) and the revisit's next loops, each
+  // within 2 nodes of (3, 19) at both ends.
+  for (int node = 20; node < 30; ++node) {
+    append_chain_node(&graph, node, 0.02);
+  }
+  add_loop(&graph, 4, 20);
+  add_loop(&graph, 5, 21);
+  add_loop(&graph, 4, 21);
+  const pg::Graph2d expected = fresh_solution(graph, options);
+  pg::Summary grown;
+  lcv::Status status;
+  std::uint64_t allocations = 0;
+  {
+    lcv::test::AllocationGuard guard;
+    status = solver.solve(graph, &grown);
+    allocations = guard.allocations();
+  }
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_TRUE(grown.pattern_extended);
+  EXPECT_FALSE(grown.pattern_rebuilt);
+  EXPECT_EQ(allocations, 0U);
+  EXPECT_EQ(grown.variables, 29U * 3U);
+  EXPECT_TRUE(pg::is_converged(grown.termination)) << pg::termination_name(grown.termination);
+  expect_same_estimates(graph, expected);
+
+  // A loop far from every analysed one (11 nodes away at one end): re-analysed.
+  add_loop(&graph, 10, 29);
+  ASSERT_TRUE(solver.solve(graph, &grown).ok());
+  EXPECT_TRUE(grown.pattern_rebuilt);
+  EXPECT_FALSE(grown.pattern_extended);
+  expect_same_estimates(graph, fresh_solution(graph, options));
+  // ... after which its neighbours are in the pattern, and new nodes again fit the headroom.
+  append_chain_node(&graph, 30, 0.02);
+  add_loop(&graph, 11, 30);
+  ASSERT_TRUE(solver.solve(graph, &grown).ok());
+  EXPECT_TRUE(grown.pattern_extended);
+  expect_same_estimates(graph, fresh_solution(graph, options));
+
+  // More nodes than were reserved at the last analysis (30 + 16 = 46 analysed): re-analysed.
+  for (int node = 31; node < 47; ++node) {
+    append_chain_node(&graph, node, 0.02);
+  }
+  ASSERT_TRUE(solver.solve(graph, &grown).ok());
+  EXPECT_TRUE(grown.pattern_rebuilt);
+  expect_same_estimates(graph, fresh_solution(graph, options));
+
+  // A node fixed (the layout changed, not just appended): re-analysed.
+  ASSERT_TRUE(graph.set_fixed(10, true).ok());
+  ASSERT_TRUE(solver.solve(graph, &grown).ok());
+  EXPECT_TRUE(grown.pattern_rebuilt);
+  expect_same_estimates(graph, fresh_solution(graph, options));
+}
+
+TEST(Solver, AnUnanchoredPartAppendedInsideTheHeadroomIsStillRefused) {
+  pg::Graph2d graph;
+  ASSERT_TRUE(graph.init(32, 64).ok());
+  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
+  ASSERT_TRUE(graph.set_fixed(0, true).ok());
+  for (int node = 1; node < 6; ++node) {
+    append_chain_node(&graph, node, 0.0);
+  }
+  pg::Options options;
+  options.reserve_nodes = 8;
+  pg::Solver2d solver;
+  ASSERT_TRUE(solver.init(graph, options).ok());
+  pg::Summary summary;
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  // Nodes 6 and 7, joined to each other only: a part without a fixed node, inside the pattern
+  // (the reserved chain holds the block (6, 7)).
+  ASSERT_TRUE(graph.add_node(SE2(6.0, 0.0, 0.0), 6).ok());
+  ASSERT_TRUE(graph.add_node(SE2(7.0, 0.0, 0.0), 7).ok());
+  ASSERT_TRUE(graph.add_edge(6, 7, SE2(1.0, 0.0, 0.0), Eigen::Matrix3d::Identity()).ok());
+  const lcv::Status status = solver.solve(graph, &summary);
+  EXPECT_TRUE(summary.pattern_extended);
+  EXPECT_EQ(status.code(), lcv::StatusCode::kNumericalFailure);
+  EXPECT_NE(std::strstr(status.message(), "node id 6"), nullptr) << status.message();
+  // Joined to the chain, the part is anchored and solved on the same analysis.
+  ASSERT_TRUE(graph.add_edge(5, 6, SE2(1.0, 0.0, 0.0), Eigen::Matrix3d::Identity()).ok());
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_TRUE(summary.pattern_extended);
+  EXPECT_NEAR(graph.estimate(7).x(), 7.0, 1e-9);
+}
+
+TEST(Solver, HeadroomOptionsOutOfRangeAreRefused) {
+  pg::Graph2d graph;
+  ASSERT_TRUE(graph.init(2, 1).ok());
+  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
+  ASSERT_TRUE(graph.set_fixed(0, true).ok());
+  pg::Options options;
+  options.reserve_loop_band = pg::Options::kMaxReserveLoopBand + 1;
+  pg::Solver2d solver;
+  EXPECT_EQ(solver.init(graph, options).code(), lcv::StatusCode::kInvalidArgument);
+  options.reserve_loop_band = -1;
+  EXPECT_EQ(solver.init(graph, options).code(), lcv::StatusCode::kInvalidArgument);
+  options.reserve_loop_band = 0;
+  options.reserve_nodes = 100;  // beyond the graph's capacity: capped, not an error
+  ASSERT_TRUE(solver.init(graph, options).ok());
+  pg::Summary summary;
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_EQ(summary.termination, pg::TerminationReason::kNoFreeNodes);  // one reserved node only
+  EXPECT_EQ(summary.variables, 0U);
+}
+
 // The allocation-free re-solve: after init (and hence the first factorization), solving again with
 // new values on the same pattern allocates nothing — neither lcv nor CHOLMOD (whose allocator goes
 // through lcv's hooks, observed here) nor anything else in the process (the guard counts every

@@ -250,7 +250,10 @@ Status MainMap::solve_slice(int max_iterations, pose_graph::Summary* summary) {
   if (windows_ < 2) {
     return Status();
   }
-  const pose_graph::Options options = solver_options(std::max(1, max_iterations));
+  pose_graph::Options options = solver_options(std::max(1, max_iterations));
+  // The kept solver re-analyses only when the map outgrows the analysed headroom.
+  options.reserve_nodes = options_.reserve_windows;
+  options.reserve_loop_band = options_.reserve_loop_band;
   if (!solver_ready_) {
     LCV_RETURN_IF_ERROR(solver_->init(graph_, options));
     solver_ready_ = true;

@@ -74,6 +74,7 @@ std::size_t Graph<Pose>::storage_bytes(std::size_t node_capacity,
 
 template <class Pose>
 void Graph<Pose>::clear() noexcept {
+  ++layout_version_;
   node_count_ = 0;
   edge_count_ = 0;
   ++structure_version_;
@@ -173,6 +174,7 @@ Status Graph<Pose>::set_fixed(NodeIndex node, bool fixed) noexcept {
   if (at(node).fixed != fixed) {
     at(node).fixed = fixed;
     ++structure_version_;
+    ++layout_version_;
   }
   return Status();
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -174,10 +175,14 @@ template <class Pose>
 Status Solver<Pose>::init(const Graph<Pose>& graph, const Options& options) {
   if (options.max_iterations < 0 || !(options.function_tolerance >= 0.0) ||
       !(options.gradient_tolerance >= 0.0) || !(options.step_tolerance >= 0.0) ||
-      !(options.initial_lambda > 0.0) || !(options.kernel_width > 0.0)) {
+      !(options.initial_lambda > 0.0) || !(options.kernel_width > 0.0) ||
+      options.reserve_loop_band < 0 || options.reserve_loop_band > Options::kMaxReserveLoopBand ||
+      options.reserve_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     return Status::error(StatusCode::kInvalidArgument,
                          "pose graph solver: options out of range (max_iterations >= 0, "
-                         "tolerances >= 0, initial_lambda > 0, kernel_width > 0)");
+                         "tolerances >= 0, initial_lambda > 0, kernel_width > 0, "
+                         "reserve_loop_band 0..%d, reserve_nodes < 2^31)",
+                         Options::kMaxReserveLoopBand);
   }
   options_ = options;
   initialised_ = false;
@@ -194,20 +199,22 @@ Status Solver<Pose>::init(const Graph<Pose>& graph, const Options& options) {
 }
 
 template <class Pose>
-void Solver<Pose>::find_unanchored_part(const Graph<Pose>& graph) {
+void Solver<Pose>::find_unanchored_part(const Graph<Pose>& graph) noexcept {
   // Union-find over every edge: a connected part without a fixed node has a free gauge (H is
   // singular there). Gauss-Newton's factorization fails on it; Levenberg-Marquardt's damping
   // would hide it and "solve" by moving the part arbitrarily, so solve() refuses it for both.
+  // Precondition: parent_ and anchored_ hold at least node_count() entries (build sizes them).
   const std::size_t node_count = graph.node_count();
-  std::vector<std::int32_t> parent(node_count);
+  std::int32_t* const parent = parent_.data();
+  char* const anchored = anchored_.data();
   for (std::size_t node = 0; node < node_count; ++node) {
     parent[node] = static_cast<std::int32_t>(node);
+    anchored[node] = 0;
   }
-  const auto root = [&parent](std::int32_t node) {
-    while (parent[static_cast<std::size_t>(node)] != node) {
-      parent[static_cast<std::size_t>(node)] =
-          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(node)])];
-      node = parent[static_cast<std::size_t>(node)];
+  const auto root = [parent](std::int32_t node) {
+    while (parent[node] != node) {
+      parent[node] = parent[parent[node]];
+      node = parent[node];
     }
     return node;
   };
@@ -216,20 +223,19 @@ void Solver<Pose>::find_unanchored_part(const Graph<Pose>& graph) {
     const std::int32_t a = root(edge.from);
     const std::int32_t b = root(edge.to);
     if (a != b) {
-      parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      parent[std::max(a, b)] = std::min(a, b);
     }
   }
-  std::vector<bool> anchored(node_count, false);
   for (std::size_t node = 0; node < node_count; ++node) {
     if (graph.fixed(static_cast<NodeIndex>(node))) {
-      anchored[static_cast<std::size_t>(root(static_cast<std::int32_t>(node)))] = true;
+      anchored[root(static_cast<std::int32_t>(node))] = 1;
     }
   }
   unanchored_node_ = -1;
   unanchored_part_size_ = 0;
   for (std::size_t node = 0; node < node_count; ++node) {
     const std::int32_t part = root(static_cast<std::int32_t>(node));
-    if (!anchored[static_cast<std::size_t>(part)]) {
+    if (anchored[part] == 0) {
       if (unanchored_node_ < 0) {
         unanchored_node_ = static_cast<NodeIndex>(node);
       }
@@ -250,21 +256,33 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
   cholmod_->cache.release();
   analysed_graph_ = &graph;
   analysed_version_ = graph.structure_version();
+  analysed_layout_ = graph.layout_version();
 
+  // The analysed nodes: the graph's, then the reserved ones (free, joined to their predecessor).
   const std::size_t node_count = graph.node_count();
-  block_of_node_.assign(node_count, -1);
-  std::vector<std::int32_t> free_index(node_count, -1);
+  const std::size_t reserve = std::min(
+      options_.reserve_nodes, graph.node_capacity() - std::min(graph.node_capacity(), node_count));
+  const std::size_t pattern_nodes = node_count + reserve;
+  analysed_nodes_ = node_count;
+  pattern_nodes_ = pattern_nodes;
+  block_of_node_.assign(pattern_nodes, -1);
+  std::vector<std::int32_t> free_index(pattern_nodes, -1);
   std::size_t free_count = 0;
-  for (std::size_t node = 0; node < node_count; ++node) {
-    if (!graph.fixed(static_cast<NodeIndex>(node))) {
+  for (std::size_t node = 0; node < pattern_nodes; ++node) {
+    if (node >= node_count || !graph.fixed(static_cast<NodeIndex>(node))) {
       free_index[node] = static_cast<std::int32_t>(free_count++);
     }
   }
   block_count_ = free_count;
+  graph_free_blocks_ = free_count - reserve;
+  parent_.assign(pattern_nodes, 0);
+  anchored_.assign(pattern_nodes, 0);
   find_unanchored_part(graph);
-  backup_.assign(node_count, Pose());
+  backup_.assign(pattern_nodes, Pose());
   if (free_count == 0) {
     node_of_block_.clear();
+    entries_.clear();
+    block_start_.assign(1, 0);
     column_pointers_.assign(1, 0);
     row_indices_.clear();
     values_.clear();
@@ -274,20 +292,73 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
     scalar_diagonal_.clear();
     diagonal_index_.clear();
     off_diagonal_index_.assign(graph.edge_count() * kDoF * kDoF, -1);
+    analysed_edges_ = graph.edge_count();
     times->structure_us += now() - structure_start;
     return Status();
   }
 
-  // Node-graph adjacency of the free nodes (unpermuted), as sorted unique pairs (low, high).
+  // Node-graph adjacency of the free nodes (unpermuted), as sorted unique pairs (low, high): the
+  // graph's edges, the reserved nodes' chain, the neighbourhoods of the loop edges.
   std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-  pairs.reserve(graph.edge_count());
-  for (std::size_t k = 0; k < graph.edge_count(); ++k) {
-    const Edge<Pose>& edge = graph.edge(k);
-    const std::int32_t a = free_index[static_cast<std::size_t>(edge.from)];
-    const std::int32_t b = free_index[static_cast<std::size_t>(edge.to)];
-    if (a >= 0 && b >= 0) {
+  const int band = options_.reserve_loop_band;
+  pairs.reserve(graph.edge_count() + reserve);
+  const auto add_pair = [&](std::size_t from, std::size_t to) {
+    const std::int32_t a = free_index[from];
+    const std::int32_t b = free_index[to];
+    if (a >= 0 && b >= 0 && a != b) {
       pairs.emplace_back(std::min(a, b), std::max(a, b));
     }
+  };
+  // A loop (lo, hi) predicts that its revisit goes on: the blocks (hi + k, lo + k) (same
+  // direction) and (hi + k, lo - k) (opposite direction) for -band <= k <= reserve, each line
+  // widened to the offsets within +-band. Lines as (kind, offset, first hi, last hi) segments,
+  // merged, so that a revisit of many loops costs its line once.
+  struct Segment {
+    int kind;  // 0: hi - lo = key (same direction); 1: hi + lo = key (opposite)
+    std::ptrdiff_t key;
+    std::ptrdiff_t first;
+    std::ptrdiff_t last;
+    bool operator<(const Segment& other) const noexcept {
+      return std::tie(kind, key, first, last) <
+             std::tie(other.kind, other.key, other.first, other.last);
+    }
+  };
+  std::vector<Segment> segments;
+  for (std::size_t k = 0; k < graph.edge_count(); ++k) {
+    const Edge<Pose>& edge = graph.edge(k);
+    add_pair(static_cast<std::size_t>(edge.from), static_cast<std::size_t>(edge.to));
+    if (band > 0 && edge.kind == EdgeKind::kLoop) {
+      const auto lo = static_cast<std::ptrdiff_t>(std::min(edge.from, edge.to));
+      const auto hi = static_cast<std::ptrdiff_t>(std::max(edge.from, edge.to));
+      const std::ptrdiff_t first = hi - band;
+      const std::ptrdiff_t last = hi + static_cast<std::ptrdiff_t>(reserve) + band;
+      for (std::ptrdiff_t offset = -band; offset <= band; ++offset) {
+        segments.push_back(Segment{0, hi - lo + offset, first, last});
+        segments.push_back(Segment{1, hi + lo + offset, first, last});
+      }
+    }
+  }
+  std::sort(segments.begin(), segments.end());
+  const auto limit = static_cast<std::ptrdiff_t>(pattern_nodes);
+  for (std::size_t first = 0; first < segments.size();) {
+    Segment merged = segments[first];
+    std::size_t next = first + 1;
+    while (next < segments.size() && segments[next].kind == merged.kind &&
+           segments[next].key == merged.key && segments[next].first <= merged.last + 1) {
+      merged.last = std::max(merged.last, segments[next].last);
+      ++next;
+    }
+    for (std::ptrdiff_t high = std::max<std::ptrdiff_t>(merged.first, 0);
+         high <= merged.last && high < limit; ++high) {
+      const std::ptrdiff_t low = merged.kind == 0 ? high - merged.key : merged.key - high;
+      if (low >= 0 && low < limit) {
+        add_pair(static_cast<std::size_t>(high), static_cast<std::size_t>(low));
+      }
+    }
+    first = next;
+  }
+  for (std::size_t node = std::max<std::size_t>(node_count, 1); node < pattern_nodes; ++node) {
+    add_pair(node - 1, node);
   }
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
@@ -347,7 +418,7 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
   node_of_block_.assign(free_count, -1);
   {
     std::vector<std::int32_t> node_of_free(free_count, -1);
-    for (std::size_t node = 0; node < node_count; ++node) {
+    for (std::size_t node = 0; node < pattern_nodes; ++node) {
       if (free_index[node] >= 0) {
         node_of_free[static_cast<std::size_t>(free_index[node])] = static_cast<std::int32_t>(node);
       }
@@ -357,6 +428,14 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
       const std::int32_t node = node_of_free[static_cast<std::size_t>(permutation[position])];
       node_of_block_[position] = node;
       block_of_node_[static_cast<std::size_t>(node)] = static_cast<std::int32_t>(position);
+    }
+    // The pairs in permuted blocks, (low, high).
+    for (auto& pair : pairs) {
+      const std::int32_t a = block_of_node_[static_cast<std::size_t>(
+          node_of_free[static_cast<std::size_t>(pair.first)])];
+      const std::int32_t b = block_of_node_[static_cast<std::size_t>(
+          node_of_free[static_cast<std::size_t>(pair.second)])];
+      pair = {std::min(a, b), std::max(a, b)};
     }
   }
   cholmod_free_factor(&block_factor, &common);
@@ -379,7 +458,7 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
       break;
   }
   const std::uint64_t pattern_start = now();
-  LCV_RETURN_IF_ERROR(build_pattern(graph, supernodal));
+  LCV_RETURN_IF_ERROR(build_pattern(graph, pairs, supernodal));
   times->structure_us += now() - pattern_start;
   const std::uint64_t symbolic_start = now();
   LCV_RETURN_IF_ERROR(analyse(supernodal));
@@ -388,26 +467,23 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
 }
 
 template <class Pose>
-Status Solver<Pose>::build_pattern(const Graph<Pose>& graph, bool lower_triangle) {
+Status Solver<Pose>::build_pattern(const Graph<Pose>& graph,
+                                   const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs,
+                                   bool lower_triangle) {
   constexpr int kD = kDoF;
   lower_triangle_ = lower_triangle;
   const std::size_t blocks = block_count_;
   // Off-diagonal blocks of each block column of the stored triangle (permuted blocks).
-  std::vector<std::pair<std::int32_t, std::int32_t>> entries;  // (column, row)
-  entries.reserve(graph.edge_count());
-  for (std::size_t k = 0; k < graph.edge_count(); ++k) {
-    const Edge<Pose>& edge = graph.edge(k);
-    const std::int32_t a = block_of_node_[static_cast<std::size_t>(edge.from)];
-    const std::int32_t b = block_of_node_[static_cast<std::size_t>(edge.to)];
-    if (a >= 0 && b >= 0) {
-      const std::int32_t low = std::min(a, b);
-      const std::int32_t high = std::max(a, b);
-      entries.emplace_back(lower_triangle ? low : high, lower_triangle ? high : low);
-    }
+  std::vector<std::pair<std::int32_t, std::int32_t>>& entries = entries_;  // (column, row)
+  entries.clear();
+  entries.reserve(pairs.size());
+  for (const auto& pair : pairs) {
+    entries.emplace_back(lower_triangle ? pair.first : pair.second,
+                         lower_triangle ? pair.second : pair.first);
   }
   std::sort(entries.begin(), entries.end());
-  entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
-  std::vector<std::int32_t> block_start(blocks + 1, 0);  // into entries, per block column
+  std::vector<std::int32_t>& block_start = block_start_;  // into entries, per block column
+  block_start.assign(blocks + 1, 0);
   for (const auto& entry : entries) {
     ++block_start[static_cast<std::size_t>(entry.first) + 1];
   }
@@ -453,18 +529,7 @@ Status Solver<Pose>::build_pattern(const Graph<Pose>& graph, bool lower_triangle
     }
   }
 
-  // Scatter tables: where each entry of an edge's blocks lands in values_.
-  auto index_of = [&](std::int32_t row_block, int a, std::int32_t column_block,
-                      int b) -> std::int32_t {
-    // Precondition: (row_block, column_block) is a stored off-diagonal block.
-    const auto column = static_cast<std::size_t>(column_block);
-    const auto begin = entries.begin() + block_start[column];
-    const auto end = entries.begin() + block_start[column + 1];
-    const auto found = std::lower_bound(begin, end, std::make_pair(column_block, row_block));
-    const auto rank = static_cast<std::int32_t>(found - begin);
-    const std::int32_t start = column_pointers_[column * kD + static_cast<std::size_t>(b)];
-    return lower_triangle ? start + (kD - b) + rank * kD + a : start + rank * kD + a;
-  };
+  // Scatter tables: where each entry of a node's and an edge's blocks lands in values_.
   diagonal_index_.assign(blocks * kD * kD, -1);
   scalar_diagonal_.assign(variables, 0);
   for (std::size_t block = 0; block < blocks; ++block) {
@@ -487,24 +552,19 @@ Status Solver<Pose>::build_pattern(const Graph<Pose>& graph, bool lower_triangle
       }
     }
   }
+  // A graph that grows into the headroom appends scatter entries up to its edge capacity.
+  const bool headroom = options_.reserve_nodes > 0 || options_.reserve_loop_band > 0;
+  if (headroom) {
+    off_diagonal_index_.reserve(graph.edge_capacity() * kD * kD);
+  }
   off_diagonal_index_.assign(graph.edge_count() * kD * kD, -1);
   for (std::size_t k = 0; k < graph.edge_count(); ++k) {
-    const Edge<Pose>& edge = graph.edge(k);
-    const std::int32_t bi = block_of_node_[static_cast<std::size_t>(edge.from)];
-    const std::int32_t bj = block_of_node_[static_cast<std::size_t>(edge.to)];
-    if (bi < 0 || bj < 0) {
-      continue;
-    }
-    // H(bi*D + a, bj*D + b) lives at (bi, bj) when that block is in the stored triangle, else at
-    // its mirror (bj*D + b, bi*D + a).
-    const bool direct = lower_triangle ? bi > bj : bi < bj;
-    for (int a = 0; a < kD; ++a) {
-      for (int b = 0; b < kD; ++b) {
-        off_diagonal_index_[k * kD * kD + static_cast<std::size_t>(a * kD + b)] =
-            direct ? index_of(bi, a, bj, b) : index_of(bj, b, bi, a);
-      }
+    if (!scatter_edge(graph, k)) {
+      return Status::error(StatusCode::kInternal,
+                           "pose graph solver: edge %zu is missing from its own pattern", k);
     }
   }
+  analysed_edges_ = graph.edge_count();
   gradient_.assign(variables, 0.0);
   step_.assign(variables, 0.0);
   saved_diagonal_.assign(variables, 0.0);
@@ -526,6 +586,83 @@ Status Solver<Pose>::build_pattern(const Graph<Pose>& graph, bool lower_triangle
   matrix.sorted = 1;
   matrix.packed = 1;
   return Status();
+}
+
+template <class Pose>
+std::int32_t Solver<Pose>::stored_index(std::int32_t row_block, int a, std::int32_t column_block,
+                                        int b) const noexcept {
+  // Where H(row_block * D + a, column_block * D + b) is stored, for an off-diagonal block of the
+  // stored triangle; -1 when the block is not in the pattern.
+  constexpr int kD = kDoF;
+  const auto column = static_cast<std::size_t>(column_block);
+  const auto begin = entries_.begin() + block_start_[column];
+  const auto end = entries_.begin() + block_start_[column + 1];
+  const auto found = std::lower_bound(begin, end, std::make_pair(column_block, row_block));
+  if (found == end || found->second != row_block) {
+    return -1;
+  }
+  const auto rank = static_cast<std::int32_t>(found - begin);
+  const std::int32_t start = column_pointers_[column * kD + static_cast<std::size_t>(b)];
+  return lower_triangle_ ? start + (kD - b) + rank * kD + a : start + rank * kD + a;
+}
+
+template <class Pose>
+bool Solver<Pose>::scatter_edge(const Graph<Pose>& graph, std::size_t k) noexcept {
+  constexpr int kD = kDoF;
+  const Edge<Pose>& edge = graph.edge(k);
+  const std::int32_t bi = block_of_node_[static_cast<std::size_t>(edge.from)];
+  const std::int32_t bj = block_of_node_[static_cast<std::size_t>(edge.to)];
+  std::int32_t* const index = &off_diagonal_index_[k * kD * kD];
+  if (bi < 0 || bj < 0) {
+    std::fill(index, index + kD * kD, -1);
+    return true;
+  }
+  // H(bi*D + a, bj*D + b) lives at (bi, bj) when that block is in the stored triangle, else at
+  // its mirror (bj*D + b, bi*D + a).
+  const bool direct = lower_triangle_ ? bi > bj : bi < bj;
+  for (int a = 0; a < kD; ++a) {
+    for (int b = 0; b < kD; ++b) {
+      const std::int32_t position =
+          direct ? stored_index(bi, a, bj, b) : stored_index(bj, b, bi, a);
+      if (position < 0) {
+        return false;
+      }
+      index[a * kD + b] = position;
+    }
+  }
+  return true;
+}
+
+template <class Pose>
+bool Solver<Pose>::extend(const Graph<Pose>& graph) noexcept {
+  // Only growth by appending, into the reserved nodes and the analysed blocks.
+  constexpr int kD = kDoF;
+  const std::size_t node_count = graph.node_count();
+  const std::size_t edge_count = graph.edge_count();
+  if (&graph != analysed_graph_ || graph.layout_version() != analysed_layout_ ||
+      node_count < analysed_nodes_ || node_count > pattern_nodes_ || edge_count < analysed_edges_ ||
+      edge_count * kD * kD > off_diagonal_index_.capacity()) {
+    return false;
+  }
+  for (std::size_t node = analysed_nodes_; node < node_count; ++node) {
+    if (graph.fixed(static_cast<NodeIndex>(node))) {
+      return false;  // a reserved node is a variable
+    }
+  }
+  const std::size_t filled = analysed_edges_;
+  off_diagonal_index_.resize(edge_count * kD * kD);  // within the capacity: no allocation
+  for (std::size_t k = filled; k < edge_count; ++k) {
+    if (!scatter_edge(graph, k)) {
+      off_diagonal_index_.resize(filled * kD * kD);
+      return false;
+    }
+  }
+  graph_free_blocks_ += node_count - analysed_nodes_;
+  analysed_nodes_ = node_count;
+  analysed_edges_ = edge_count;
+  analysed_version_ = graph.structure_version();
+  find_unanchored_part(graph);
+  return true;
 }
 
 template <class Pose>
@@ -634,6 +771,17 @@ void Solver<Pose>::linearize(const Graph<Pose>& graph, Cost* cost) noexcept {
   Square<Pose> jacobian_to;
   double* const values = values_.data();
   double* const gradient = gradient_.data();
+  if (graph_free_blocks_ < block_count_) {
+    // Reserved nodes not yet in the graph: H = I there (their blocks to others stay 0), g = 0.
+    const auto node_count = static_cast<std::int32_t>(graph.node_count());
+    for (std::size_t block = 0; block < block_count_; ++block) {
+      if (node_of_block_[block] >= node_count) {
+        for (int a = 0; a < kD; ++a) {
+          values[scalar_diagonal_[block * kD + static_cast<std::size_t>(a)]] = 1.0;
+        }
+      }
+    }
+  }
   for (std::size_t k = 0; k < graph.edge_count(); ++k) {
     const Edge<Pose>& edge = graph.edge(k);
     const std::int32_t bi = block_of_node_[static_cast<std::size_t>(edge.from)];
@@ -783,8 +931,12 @@ void Solver<Pose>::solve_factor() noexcept {
 
 template <class Pose>
 void Solver<Pose>::apply_step(Graph<Pose>& graph) noexcept {
+  const auto node_count = static_cast<NodeIndex>(graph.node_count());
   for (std::size_t block = 0; block < block_count_; ++block) {
     const NodeIndex node = node_of_block_[block];
+    if (node >= node_count) {
+      continue;  // a reserved node (its step is 0)
+    }
     const Eigen::Map<const Tangent<Pose>> delta(step_.data() + block * kDoF);
     graph.set_estimate(node, retract(graph.estimate(node), Tangent<Pose>(delta)));
   }
@@ -804,6 +956,11 @@ Status Solver<Pose>::solve(Graph<Pose>& graph, Summary* summary_out) {
     return status;
   }
   if (&graph != analysed_graph_ || graph.structure_version() != analysed_version_) {
+    const std::uint64_t structure_start = now();
+    summary.pattern_extended = extend(graph);
+    summary.times.structure_us += now() - structure_start;
+  }
+  if (&graph != analysed_graph_ || graph.structure_version() != analysed_version_) {
     summary.pattern_rebuilt = true;
     status = build(graph, &summary.times);
     if (!status.ok()) {
@@ -814,7 +971,7 @@ Status Solver<Pose>::solve(Graph<Pose>& graph, Summary* summary_out) {
       return status;
     }
   }
-  if (unanchored_node_ >= 0 && block_count_ > 0) {
+  if (unanchored_node_ >= 0 && graph_free_blocks_ > 0) {
     summary.termination = TerminationReason::kNumericalFailure;
     summary.times.total_us = now() - start;
     if (summary_out != nullptr) {
@@ -828,14 +985,14 @@ Status Solver<Pose>::solve(Graph<Pose>& graph, Summary* summary_out) {
                          static_cast<long long>(graph.id(unanchored_node_)), unanchored_part_size_);
   }
   summary.supernodal = supernodal_;
-  summary.variables = gradient_.size();
+  summary.variables = graph_free_blocks_ * static_cast<std::size_t>(kDoF);
   summary.hessian_nonzeros = values_.size();
   if (cholmod_->factor != nullptr) {
     summary.factor_nonzeros = static_cast<std::size_t>(cholmod_->common.lnz);
     summary.factor_flops = cholmod_->common.fl;
   }
 
-  if (block_count_ == 0) {
+  if (graph_free_blocks_ == 0) {
     const Cost cost = evaluate(graph, options_);
     summary.initial_chi2 = summary.final_chi2 = cost.chi2;
     summary.initial_cost = summary.final_cost = cost.cost;

@@ -26,10 +26,16 @@
 // Contract
 // - init() allocates the graph for max_windows nodes and max_loops loops. add_frame() and
 //   add_loop() only append to it: allocation-free, O(1).
-// - solve() / solve_slice() keep one Solver: its symbolic analysis is cached and repeated only
-//   when the structure changed since the last solve (nodes or loops added); that re-analysis
-//   allocates (Summary::pattern_rebuilt) and its cost is bounded by the capacities (max_windows x
-//   3 unknowns, max_windows + max_loops edges, the iteration cap).
+// - solve() analyses the graph afresh (a new Solver). solve_slice() keeps one Solver whose
+//   symbolic analysis has headroom (pose_graph::Options::reserve_nodes / reserve_loop_band =
+//   reserve_windows / reserve_loop_band): windows appended since, and loops that continue the
+//   revisit of a loop already analysed (same or opposite direction, within reserve_loop_band
+//   windows of its line), re-use it, allocation-free (Summary::pattern_extended). Only a map
+//   that outgrows it -- more windows than reserved, or a loop off every analysed revisit line
+//   (the first loop of a new revisit) --
+//   re-analyses (reanalyses()); that re-analysis allocates (Summary::pattern_rebuilt) and its
+//   cost is bounded by the capacities (max_windows + reserve_windows nodes x 3 unknowns,
+//   max_windows + max_loops edges and the loops' neighbourhoods, the iteration cap).
 // - Beyond max_windows windows or max_loops loops, further ones are counted and dropped; the
 //   rule is loop_admissible(), which the per-frame side evaluates too (it predicts map indices).
 // - Not thread-safe: one thread owns a MainMap.
@@ -73,6 +79,10 @@ struct MainMapOptions {
   /// (one stage: all loops at once, against the odometry). Each stage re-derives the loops'
   /// node-to-node rotation from the current estimate.
   std::size_t solve_stages = 1;
+  /// solve_slice()'s analysis headroom: windows beyond the map's, and the half-width (windows)
+  /// of the revisit line kept along each loop (pose_graph::Options::reserve_*).
+  std::size_t reserve_windows = 128;
+  int reserve_loop_band = 2;
 };
 
 class MainMap {
@@ -144,7 +154,8 @@ class MainMap {
   [[nodiscard]] bool frame_fallback(std::uint32_t frame) const noexcept {
     return frame_fallback_[frame];
   }
-  /// Iterations and pattern re-analyses over every solve so far.
+  /// Iterations and pattern re-analyses (solve(): every call; solve_slice(): only when the map
+  /// outgrew the analysed headroom) over every solve so far.
   [[nodiscard]] std::uint64_t total_iterations() const noexcept { return total_iterations_; }
   [[nodiscard]] std::uint64_t reanalyses() const noexcept { return reanalyses_; }
 

@@ -17,7 +17,10 @@
 // - Information matrices must be symmetric positive definite: add_edge checks (Cholesky of a
 //   fixed-size matrix, no allocation) and refuses others with kInvalidArgument.
 // - structure_version() changes whenever the sparsity structure may change (a node or edge is
-//   added, a node is fixed or released, clear()); the solver redoes its symbolic analysis then.
+//   added, a node is fixed or released, clear()); the solver redoes its symbolic analysis then,
+//   unless the graph only grew by appending into the pattern it analysed with headroom
+//   (Options::reserve_nodes). layout_version() changes only when the structure changed other
+//   than by appending (a node fixed or released, clear()).
 #pragma once
 
 #include <Eigen/Core>
@@ -125,6 +128,8 @@ class Graph {
 
   /// Changes whenever the sparsity structure may change.
   [[nodiscard]] std::uint64_t structure_version() const noexcept { return structure_version_; }
+  /// Changes when the structure changed other than by appending nodes and edges.
+  [[nodiscard]] std::uint64_t layout_version() const noexcept { return layout_version_; }
 
   /// Copies every estimate into `poses` (which must hold node_count() entries) / back from it.
   void copy_estimates_to(Pose* poses) const noexcept;
@@ -156,6 +161,7 @@ class Graph {
   std::size_t node_count_ = 0;
   std::size_t edge_count_ = 0;
   std::uint64_t structure_version_ = 0;
+  std::uint64_t layout_version_ = 0;
 };
 
 using Graph2d = Graph<SE2>;

@@ -31,6 +31,21 @@
 //   tests/pose_graph proves it with the allocation guard. When the structure did change (edges or
 //   nodes added, a node fixed), solve first repeats init's work for the new pattern (allocating,
 //   reported in Summary::pattern_rebuilt) and is allocation-free again from the next call on.
+// - Headroom for a growing graph (an online map: nodes appended as the robot drives, loops as they
+//   are verified): with Options::reserve_nodes > 0 the analysed pattern also holds that many nodes
+//   beyond the graph's (capped by its node capacity), each joined to its predecessor as odometry
+//   would join it, and for every loop edge (lo, hi) the blocks where its revisit's next loops
+//   fall: (hi + k, lo + k) (same direction) and (hi + k, lo - k) (opposite direction) for
+//   -band <= k <= reserve_nodes + band, each line widened to the node offsets within +-band
+//   (band = Options::reserve_loop_band; merged per line, so a revisit costs its line once). A
+//   graph that
+//   since the analysis only grew by appending (layout_version() unchanged, no new node fixed)
+//   and whose new edges all lie in that pattern is solved on the same analysis: the new nodes
+//   take their reserved variables, the new edges their scatter entries, and the call stays
+//   allocation-free (Summary::pattern_extended). Anything else re-analyses (pattern_rebuilt),
+//   again with the headroom. A reserved node not yet in the graph is a variable with H = I and
+//   g = 0, uncoupled (its blocks are zero), so its step is exactly 0 and the solution is that of
+//   the graph alone; its cost is O(reserve) per factorization.
 // - Cost per iteration: one pass over the edges (O(E D^3)), one numeric Cholesky (CHOLMOD,
 //   supernodal or simplicial by Options::factorization; CHOLMOD's flop count is in Summary), two
 //   triangular solves O(nnz(L)). Levenberg-Marquardt adds one pass over the edges per rejected
@@ -43,6 +58,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "lcv/core/clock.hpp"
@@ -112,6 +128,14 @@ struct Options {
   Factorization factorization = Factorization::kAuto;
   Ordering ordering = Ordering::kAutomatic;
 
+  /// Headroom of the analysis for a graph that grows by appending (see the contract): nodes
+  /// beyond the graph's, and the half-width (nodes) of the continuation kept along each loop
+  /// edge's revisit (0 ... kMaxReserveLoopBand; 0: none). Both 0: the analysis covers exactly the
+  /// graph's pattern.
+  std::size_t reserve_nodes = 0;
+  int reserve_loop_band = 0;
+  static constexpr int kMaxReserveLoopBand = 8;
+
   /// Monotonic microseconds, supplied by the caller (e.g. lcv::port::MonotonicClock::view());
   /// invalid (the default): no timing.
   ClockView clock;
@@ -141,8 +165,10 @@ struct Summary {
                               ///< kGaussNewton after a step raised the cost)
   TerminationReason termination = TerminationReason::kNotRun;
   bool pattern_rebuilt = false;  ///< the structure changed since init: pattern and analysis redone
-  bool supernodal = false;       ///< CHOLMOD's factor is supernodal
-  std::size_t variables = 0;     ///< scalar unknowns (free nodes * DoF)
+  /// The structure grew inside the analysed headroom: the analysis was re-used (no allocation).
+  bool pattern_extended = false;
+  bool supernodal = false;           ///< CHOLMOD's factor is supernodal
+  std::size_t variables = 0;         ///< scalar unknowns (free nodes * DoF)
   std::size_t hessian_nonzeros = 0;  ///< stored triangle of H
   std::size_t factor_nonzeros = 0;   ///< nnz(L), CHOLMOD's count
   double factor_flops = 0.0;         ///< flops of one numeric factorization, CHOLMOD's count
@@ -186,8 +212,16 @@ class Solver {
 
  private:
   [[nodiscard]] Status build(const Graph<Pose>& graph, StageTimes* times);
-  void find_unanchored_part(const Graph<Pose>& graph);
-  [[nodiscard]] Status build_pattern(const Graph<Pose>& graph, bool lower_triangle);
+  /// Re-uses the analysis for a graph that grew inside the headroom; false: re-analyse.
+  [[nodiscard]] bool extend(const Graph<Pose>& graph) noexcept;
+  void find_unanchored_part(const Graph<Pose>& graph) noexcept;
+  [[nodiscard]] Status build_pattern(
+      const Graph<Pose>& graph, const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs,
+      bool lower_triangle);
+  /// Fills edge k's scatter entries; false when its block is not in the analysed pattern.
+  [[nodiscard]] bool scatter_edge(const Graph<Pose>& graph, std::size_t k) noexcept;
+  [[nodiscard]] std::int32_t stored_index(std::int32_t row_block, int a, std::int32_t column_block,
+                                          int b) const noexcept;
   [[nodiscard]] Status analyse(bool supernodal);
   [[nodiscard]] Status factorize(bool* positive_definite);
   void linearize(const Graph<Pose>& graph, Cost* cost) noexcept;
@@ -201,14 +235,24 @@ class Solver {
   bool initialised_ = false;
   const Graph<Pose>* analysed_graph_ = nullptr;
   std::uint64_t analysed_version_ = 0;
+  std::uint64_t analysed_layout_ = 0;
+  std::size_t analysed_nodes_ = 0;     // graph nodes at the analysis
+  std::size_t analysed_edges_ = 0;     // graph edges whose scatter entries are filled
+  std::size_t pattern_nodes_ = 0;      // analysed_nodes_ + the reserved nodes
+  std::size_t graph_free_blocks_ = 0;  // blocks of free nodes in the graph (not reserved ones)
   bool supernodal_ = false;
   bool lower_triangle_ = false;
   bool use_own_supernodal_ = false;  // supernodal numeric factorization by lcv (supernodal.hpp)
   NodeIndex last_failed_node_ = -1;  // node of the column where the last factorization failed
 
-  std::size_t block_count_ = 0;              // free nodes
+  std::size_t block_count_ = 0;              // free nodes, the reserved ones included
   std::vector<std::int32_t> block_of_node_;  // permuted block of each node, -1 when fixed
-  std::vector<std::int32_t> node_of_block_;
+  std::vector<std::int32_t> node_of_block_;  // a node index >= node_count(): reserved
+  // Off-diagonal blocks (column, row) of the stored triangle, sorted; per block column its first.
+  std::vector<std::pair<std::int32_t, std::int32_t>> entries_;
+  std::vector<std::int32_t> block_start_;
+  std::vector<std::int32_t> parent_;  // union-find of find_unanchored_part
+  std::vector<char> anchored_;
   // H: the stored triangle (upper for simplicial, lower for supernodal) in compressed columns.
   std::vector<std::int32_t> column_pointers_;
   std::vector<std::int32_t> row_indices_;
