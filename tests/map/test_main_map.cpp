@@ -78,10 +78,10 @@ TEST(MainMap, RefusesLoopsBeyondCapacityAndUnknownFrames) {
   EXPECT_EQ(map.dropped_loops(), 3U);
 }
 
-// The online map's solver re-analyses only when the map outgrows the analysed headroom: one
-// revisit whose loops advance two windows at a time stays inside reserve_loop_band = 2, and 80
-// windows inside reserve_windows = 128, so 30 slices need one analysis (the first); without
-// headroom every slice after a new loop re-analyses.
+// The online map's solver re-analyses only when the map outgrows the analysed headroom: the loops
+// of one revisit lie on one line (window offset 20), which the analysis continues for
+// reserve_loop_length = 80 windows, and 80 windows fit in reserve_windows = 128, so 30 slices
+// need one analysis (the first); without headroom every slice after a new loop re-analyses.
 TEST(MainMap, SliceSolvesReanalyseOnlyWhenTheMapOutgrowsTheHeadroom) {
   constexpr std::uint32_t kFrames = 800;
   const std::vector<lcv::SE2> poses = odometry_poses(kFrames);
@@ -95,10 +95,9 @@ TEST(MainMap, SliceSolvesReanalyseOnlyWhenTheMapOutgrowsTheHeadroom) {
     lcv::MainMapOptions options;
     options.max_windows = kFrames / 10 + 1;
     options.max_loops = 200;
-    if (!headroom) {
-      options.reserve_windows = 0;
-      options.reserve_loop_band = 0;
-    }
+    options.reserve_windows = headroom ? 128 : 0;
+    options.reserve_loop_band = headroom ? 2 : 0;
+    options.reserve_loop_length = 80;
     lcv::MainMap map;
     ASSERT_TRUE(map.init(options).ok());
     std::uint64_t slices = 0;

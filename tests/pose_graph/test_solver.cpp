@@ -413,6 +413,44 @@ TEST(Solver, AGraphGrowingInsideItsHeadroomIsSolvedOnTheSameAnalysisWithoutAlloc
   expect_same_estimates(graph, fresh_solution(graph, options));
 }
 
+TEST(Solver, TheHeadroomFollowsARevisitInEitherDirectionForItsLength) {
+  pg::Graph2d graph;
+  ASSERT_TRUE(graph.init(64, 256).ok());
+  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
+  ASSERT_TRUE(graph.set_fixed(0, true).ok());
+  for (int node = 1; node < 30; ++node) {
+    append_chain_node(&graph, node, 0.01);
+  }
+  add_loop(&graph, 10, 29);  // a revisit joins node 29 to node 10
+  pg::Options options;
+  options.reserve_nodes = 16;
+  options.reserve_loop_band = 1;
+  options.reserve_loop_length = 4;
+  pg::Solver2d solver;
+  ASSERT_TRUE(solver.init(graph, options).ok());
+  pg::Summary summary;
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  // Driven the other way: (30, 9), (31, 8), the line hi + lo = 39, within its 4 + 1 nodes.
+  append_chain_node(&graph, 30, 0.01);
+  add_loop(&graph, 9, 30);
+  append_chain_node(&graph, 31, 0.01);
+  add_loop(&graph, 8, 31);
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_TRUE(summary.pattern_extended);
+  // The same way, one node off the line (hi - lo = 20 instead of 19): inside the band.
+  add_loop(&graph, 11, 31);
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_TRUE(summary.pattern_extended);
+  // Beyond the line's length (29 + 4 + 1 = 34): re-analysed.
+  for (int node = 32; node < 36; ++node) {
+    append_chain_node(&graph, node, 0.01);
+  }
+  add_loop(&graph, 16, 35);
+  ASSERT_TRUE(solver.solve(graph, &summary).ok());
+  EXPECT_TRUE(summary.pattern_rebuilt);
+  expect_same_estimates(graph, fresh_solution(graph, options));
+}
+
 TEST(Solver, AnUnanchoredPartAppendedInsideTheHeadroomIsStillRefused) {
   pg::Graph2d graph;
   ASSERT_TRUE(graph.init(32, 64).ok());

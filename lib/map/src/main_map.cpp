@@ -254,6 +254,7 @@ Status MainMap::solve_slice(int max_iterations, pose_graph::Summary* summary) {
   // The kept solver re-analyses only when the map outgrows the analysed headroom.
   options.reserve_nodes = options_.reserve_windows;
   options.reserve_loop_band = options_.reserve_loop_band;
+  options.reserve_loop_length = options_.reserve_loop_length;
   if (!solver_ready_) {
     LCV_RETURN_IF_ERROR(solver_->init(graph_, options));
     solver_ready_ = true;

@@ -157,6 +157,15 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                                    10000, "stages in which a map solve brings the loops in");
   schema->add_integer("map.max_iterations", &c.map.max_iterations, d.map.max_iterations, 1, 1000,
                       "Gauss-Newton iterations of a map solve");
+  schema->add_integer<std::size_t>("map.reserve_windows", &c.map.reserve_windows,
+                                   d.map.reserve_windows, 0, 1000000,
+                                   "windows beyond the map in the online solver's analysis");
+  schema->add_integer("map.reserve_loop_band", &c.map.reserve_loop_band, d.map.reserve_loop_band, 0,
+                      pose_graph::Options::kMaxReserveLoopBand,
+                      "half-width (windows) of the revisit lines in the online solver's analysis");
+  schema->add_integer<std::size_t>("map.reserve_loop_length", &c.map.reserve_loop_length,
+                                   d.map.reserve_loop_length, 0, 1000000,
+                                   "windows each loop's revisit line is continued in the analysis");
   schema->add_real("map.fallback_sigma_scale", &c.map.fallback_sigma_scale,
                    d.map.fallback_sigma_scale, 1.0, 1e6,
                    "sigma multiplier of an odometry edge over a fallback frame or a camera gap");

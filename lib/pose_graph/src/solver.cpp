@@ -177,11 +177,13 @@ Status Solver<Pose>::init(const Graph<Pose>& graph, const Options& options) {
       !(options.gradient_tolerance >= 0.0) || !(options.step_tolerance >= 0.0) ||
       !(options.initial_lambda > 0.0) || !(options.kernel_width > 0.0) ||
       options.reserve_loop_band < 0 || options.reserve_loop_band > Options::kMaxReserveLoopBand ||
-      options.reserve_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+      options.reserve_nodes > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()) ||
+      options.reserve_loop_length >
+          static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     return Status::error(StatusCode::kInvalidArgument,
                          "pose graph solver: options out of range (max_iterations >= 0, "
                          "tolerances >= 0, initial_lambda > 0, kernel_width > 0, "
-                         "reserve_loop_band 0..%d, reserve_nodes < 2^31)",
+                         "reserve_loop_band 0..%d, reserve_nodes and reserve_loop_length < 2^31)",
                          Options::kMaxReserveLoopBand);
   }
   options_ = options;
@@ -310,9 +312,10 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
     }
   };
   // A loop (lo, hi) predicts that its revisit goes on: the blocks (hi + k, lo + k) (same
-  // direction) and (hi + k, lo - k) (opposite direction) for -band <= k <= reserve, each line
-  // widened to the offsets within +-band. Lines as (kind, offset, first hi, last hi) segments,
-  // merged, so that a revisit of many loops costs its line once.
+  // direction) and (hi + k, lo - k) (opposite direction) for k up to min(reserve,
+  // reserve_loop_length) + band, each line widened to the offsets within +-band. Lines as (kind,
+  // offset, first hi, last hi) segments, merged, so that a revisit of many loops costs its line
+  // once.
   struct Segment {
     int kind;  // 0: hi - lo = key (same direction); 1: hi + lo = key (opposite)
     std::ptrdiff_t key;
@@ -330,8 +333,16 @@ Status Solver<Pose>::build(const Graph<Pose>& graph, StageTimes* times) {
     if (band > 0 && edge.kind == EdgeKind::kLoop) {
       const auto lo = static_cast<std::ptrdiff_t>(std::min(edge.from, edge.to));
       const auto hi = static_cast<std::ptrdiff_t>(std::max(edge.from, edge.to));
-      const std::ptrdiff_t first = hi - band;
-      const std::ptrdiff_t last = hi + static_cast<std::ptrdiff_t>(reserve) + band;
+      // Only where the next loops can appear: at the newest nodes and the reserved ones (an
+      // online map's loops join the frame being processed to an older one). A line that ended
+      // before them is not continued.
+      const std::ptrdiff_t first = std::max(hi - band, static_cast<std::ptrdiff_t>(node_count) -
+                                                           static_cast<std::ptrdiff_t>(band) - 1);
+      const std::ptrdiff_t last =
+          hi + static_cast<std::ptrdiff_t>(std::min(reserve, options_.reserve_loop_length)) + band;
+      if (first > last) {
+        continue;
+      }
       for (std::ptrdiff_t offset = -band; offset <= band; ++offset) {
         segments.push_back(Segment{0, hi - lo + offset, first, last});
         segments.push_back(Segment{1, hi + lo + offset, first, last});

@@ -81,8 +81,9 @@ struct MainMapOptions {
   std::size_t solve_stages = 1;
   /// solve_slice()'s analysis headroom: windows beyond the map's, and the half-width (windows)
   /// of the revisit line kept along each loop (pose_graph::Options::reserve_*).
-  std::size_t reserve_windows = 128;
-  int reserve_loop_band = 2;
+  std::size_t reserve_windows = 32;
+  int reserve_loop_band = 1;
+  std::size_t reserve_loop_length = 8;
 };
 
 class MainMap {

@@ -35,9 +35,11 @@
 //   are verified): with Options::reserve_nodes > 0 the analysed pattern also holds that many nodes
 //   beyond the graph's (capped by its node capacity), each joined to its predecessor as odometry
 //   would join it, and for every loop edge (lo, hi) the blocks where its revisit's next loops
-//   fall: (hi + k, lo + k) (same direction) and (hi + k, lo - k) (opposite direction) for
-//   -band <= k <= reserve_nodes + band, each line widened to the node offsets within +-band
-//   (band = Options::reserve_loop_band; merged per line, so a revisit costs its line once). A
+//   fall: (hi + k, lo + k) (same direction) and (hi + k, lo - k) (opposite direction) for k up to
+//   L + band, L = min(reserve_nodes, reserve_loop_length), each line widened to the node offsets
+//   within +-band (band = Options::reserve_loop_band; merged per line, so a revisit costs its
+//   line once). Lines are kept only from the newest nodes on (hi >= node_count - band - 1): an
+//   online map's next loop joins the frame being processed to an older one. A
 //   graph that
 //   since the analysis only grew by appending (layout_version() unchanged, no new node fixed)
 //   and whose new edges all lie in that pattern is solved on the same analysis: the new nodes
@@ -134,6 +136,8 @@ struct Options {
   /// graph's pattern.
   std::size_t reserve_nodes = 0;
   int reserve_loop_band = 0;
+  /// How far (nodes) each loop's revisit line is continued beyond it (at most reserve_nodes).
+  std::size_t reserve_loop_length = 16;
   static constexpr int kMaxReserveLoopBand = 8;
 
   /// Monotonic microseconds, supplied by the caller (e.g. lcv::port::MonotonicClock::view());
