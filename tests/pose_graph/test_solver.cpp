@@ -305,6 +305,16 @@ void append_chain_node(pg::Graph2d* graph, int node, double drift) {
       graph->add_edge(node - 1, node, SE2(1.0, 0.0, 0.0), Eigen::Matrix3d::Identity()).ok());
 }
 
+// A graph of `capacity` nodes (4 edges each) holding a chain of `nodes` nodes, node 0 fixed.
+void start_chain(pg::Graph2d* graph, std::size_t capacity, int nodes, double drift) {
+  ASSERT_TRUE(graph->init(capacity, 4 * capacity).ok());
+  ASSERT_TRUE(graph->add_node(SE2(), 0).ok());
+  ASSERT_TRUE(graph->set_fixed(0, true).ok());
+  for (int node = 1; node < nodes; ++node) {
+    append_chain_node(graph, node, drift);
+  }
+}
+
 void add_loop(pg::Graph2d* graph, int from, int to) {
   // Node `to` seen from `from` at the true offset of a straight chain of 1 m steps.
   ASSERT_TRUE(graph
@@ -341,12 +351,7 @@ pg::Graph2d fresh_solution(const pg::Graph2d& graph, const pg::Options& options)
 TEST(Solver, AGraphGrowingInsideItsHeadroomIsSolvedOnTheSameAnalysisWithoutAllocating) {
   ASSERT_TRUE(lcv::test::allocation_counting_active());
   pg::Graph2d graph;
-  ASSERT_TRUE(graph.init(64, 256).ok());
-  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
-  ASSERT_TRUE(graph.set_fixed(0, true).ok());
-  for (int node = 1; node < 20; ++node) {
-    append_chain_node(&graph, node, 0.02);
-  }
+  start_chain(&graph, 64, 20, 0.02);
   add_loop(&graph, 3, 19);  // the start of a revisit
   pg::Options options;
   options.reserve_nodes = 16;
@@ -415,12 +420,7 @@ TEST(Solver, AGraphGrowingInsideItsHeadroomIsSolvedOnTheSameAnalysisWithoutAlloc
 
 TEST(Solver, TheHeadroomFollowsARevisitInEitherDirectionForItsLength) {
   pg::Graph2d graph;
-  ASSERT_TRUE(graph.init(64, 256).ok());
-  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
-  ASSERT_TRUE(graph.set_fixed(0, true).ok());
-  for (int node = 1; node < 30; ++node) {
-    append_chain_node(&graph, node, 0.01);
-  }
+  start_chain(&graph, 64, 30, 0.01);
   add_loop(&graph, 10, 29);  // a revisit joins node 29 to node 10
   pg::Options options;
   options.reserve_nodes = 16;
@@ -453,12 +453,7 @@ TEST(Solver, TheHeadroomFollowsARevisitInEitherDirectionForItsLength) {
 
 TEST(Solver, AnUnanchoredPartAppendedInsideTheHeadroomIsStillRefused) {
   pg::Graph2d graph;
-  ASSERT_TRUE(graph.init(32, 64).ok());
-  ASSERT_TRUE(graph.add_node(SE2(), 0).ok());
-  ASSERT_TRUE(graph.set_fixed(0, true).ok());
-  for (int node = 1; node < 6; ++node) {
-    append_chain_node(&graph, node, 0.0);
-  }
+  start_chain(&graph, 32, 6, 0.0);
   pg::Options options;
   options.reserve_nodes = 8;
   pg::Solver2d solver;

@@ -655,11 +655,8 @@ bool Solver<Pose>::extend(const Graph<Pose>& graph) noexcept {
       edge_count * kD * kD > off_diagonal_index_.capacity()) {
     return false;
   }
-  for (std::size_t node = analysed_nodes_; node < node_count; ++node) {
-    if (graph.fixed(static_cast<NodeIndex>(node))) {
-      return false;  // a reserved node is a variable
-    }
-  }
+  // Appended nodes are free (add_node; fixing one changes layout_version()): each takes the
+  // reserved variable it was analysed with.
   const std::size_t filled = analysed_edges_;
   off_diagonal_index_.resize(edge_count * kD * kD);  // within the capacity: no allocation
   for (std::size_t k = filled; k < edge_count; ++k) {

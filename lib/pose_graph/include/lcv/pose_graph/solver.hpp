@@ -39,9 +39,8 @@
 //   L + band, L = min(reserve_nodes, reserve_loop_length), each line widened to the node offsets
 //   within +-band (band = Options::reserve_loop_band; merged per line, so a revisit costs its
 //   line once). Lines are kept only from the newest nodes on (hi >= node_count - band - 1): an
-//   online map's next loop joins the frame being processed to an older one. A
-//   graph that
-//   since the analysis only grew by appending (layout_version() unchanged, no new node fixed)
+//   online map's next loop joins the frame being processed to an older one. A graph that since
+//   the analysis only grew by appending (layout_version() unchanged: no node fixed or released)
 //   and whose new edges all lie in that pattern is solved on the same analysis: the new nodes
 //   take their reserved variables, the new edges their scatter entries, and the call stays
 //   allocation-free (Summary::pattern_extended). Anything else re-analyses (pattern_rebuilt),
