@@ -26,6 +26,27 @@ function(lcv_add_test name)
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES TIMEOUT 600)
 endfunction()
 
+# lcv_test_costs(<seconds> <test> ...): ctest starts the named tests of this directory first.
+# On a fresh machine (no CTestCostData.txt yet, as in CI) ctest runs tests in the order they are
+# listed, and the long pipeline tests come last: under qemu one of them ran alone for minutes
+# while the other core idled. A COST makes `ctest -j` start them at once. The tests are discovered
+# when ctest runs (DISCOVERY_MODE PRE_TEST), so the property is set by a script that ctest
+# includes after the discovery script of the same directory.
+function(lcv_test_costs cost)
+  set(script ${CMAKE_CURRENT_BINARY_DIR}/lcv_test_costs.cmake)
+  get_property(lines DIRECTORY PROPERTY LCV_TEST_COST_LINES)
+  foreach(test IN LISTS ARGN)
+    # (ctest ignores a name it does not know: a test left out of this build)
+    string(APPEND lines "set_tests_properties(\"${test}\" PROPERTIES COST ${cost})\n")
+  endforeach()
+  set_property(DIRECTORY PROPERTY LCV_TEST_COST_LINES "${lines}")
+  file(WRITE ${script} "${lines}")
+  get_property(included DIRECTORY PROPERTY TEST_INCLUDE_FILES)
+  if(NOT script IN_LIST included)
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${script})
+  endif()
+endfunction()
+
 lcv_add_test(lcv_test_support_self SOURCES support/test_allocation_guard.cpp)
 
 lcv_add_test(lcv_test_core

@@ -87,7 +87,12 @@ TEST(StereoOdometryEuroc, RectifiedMatchesAreRowAlignedAndMotionIsSmooth) {
   double largest_change = 0.0;
   RigidMotion previous_motion;
   bool have_previous_motion = false;
-  for (std::size_t k = 0; k < left_names.size(); ++k) {
+#if defined(LCV_SHORT_SIMULATION)
+  const std::size_t frames = 48;  // sanitizer or emulated build: tests/odometry/CMakeLists.txt
+#else
+  const std::size_t frames = left_names.size();
+#endif
+  for (std::size_t k = 0; k < frames; ++k) {
     ASSERT_TRUE(read_pgm_into((folder + "cam0/data/" + left_names[k]).c_str(), left).ok());
     ASSERT_TRUE(read_pgm_into((folder + "cam1/data/" + right_names[k]).c_str(), right).ok());
     ASSERT_TRUE(rectifier.rectify(left, right, left_rectified, right_rectified).ok());
@@ -129,13 +134,13 @@ TEST(StereoOdometryEuroc, RectifiedMatchesAreRowAlignedAndMotionIsSmooth) {
   std::printf(
       "VO: %zu of %zu frames valid; largest step %.4f m, rotation %.3f deg, step change "
       "%.4f m\n",
-      valid, left_names.size() - 1, largest_step, largest_rotation * 180.0 / M_PI, largest_change);
+      valid, frames - 1, largest_step, largest_rotation * 180.0 / M_PI, largest_change);
   // ORB keypoints are localised to about a pixel at pyramid level 0 (coarser at higher levels);
   // after rectification the rows agree to well under that.
   EXPECT_LT(median, kMedianVerticalDisparity);
   EXPECT_LT(p90, kNinetiethVerticalDisparity);
   EXPECT_GT(fraction_within_one, kFractionWithinOnePixel);
-  EXPECT_GE(valid, left_names.size() - 1 - kAllowedInvalidFrames);
+  EXPECT_GE(valid, frames - 1 - kAllowedInvalidFrames);
   EXPECT_LT(largest_step, kLargestStep);
   EXPECT_LT(largest_rotation, kLargestRotation);
   EXPECT_LT(largest_change, kLargestStepChange);

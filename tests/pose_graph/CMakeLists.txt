@@ -7,6 +7,7 @@ lcv_add_test(lcv_test_pose_graph
     test_residual.cpp
     test_solver.cpp
   LIBRARIES lcv::pose_graph)
+lcv_test_costs(70 Datasets.Sphere2500)  # 67 s under qemu: started early (tests/CMakeLists.txt)
 
 if(LCV_BUILD_BENCHMARKS)
   find_package(Ceres QUIET)
