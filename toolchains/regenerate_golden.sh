@@ -2,6 +2,8 @@
 # Regenerates the golden files of the cross-target determinism tests (docs/determinism.md) from the
 # host build. Run only after an intended change of decisions, then check that the aarch64 build
 # (under qemu) still matches: ctest --test-dir build/aarch64 -L 'golden' --output-on-failure.
+# tests/golden/lcv_eval_kitti00_s7_former.txt (the simulator with its realism switches off) is
+# never regenerated: it was recorded before the switches existed.
 #   toolchains/regenerate_golden.sh [eval] [pipeline]     (default: eval)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -17,6 +17,16 @@ if(EXISTS ${lcv_kitti00})
                    --golden ${PROJECT_SOURCE_DIR}/tests/golden/lcv_eval_kitti00_s7.txt
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(lcv_eval_golden_kitti00 PROPERTIES LABELS "golden" TIMEOUT 900)
+  # The realism switches off (tests/evaluation/former_simulator.yaml) give back the simulator as
+  # it was, draw for draw: the golden file recorded before they existed (never regenerated).
+  add_test(NAME lcv_eval_golden_kitti00_former
+           COMMAND lcv_eval --trajectory ${lcv_kitti00} --frames 1600 --setting 7 --seed 1
+                   --map-solves 2 --quiet
+                   --config ${CMAKE_CURRENT_SOURCE_DIR}/former_simulator.yaml
+                   --digest ${CMAKE_CURRENT_BINARY_DIR}/lcv_eval_kitti00_s7_former.digest
+                   --golden ${PROJECT_SOURCE_DIR}/tests/golden/lcv_eval_kitti00_s7_former.txt
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lcv_eval_golden_kitti00_former PROPERTIES LABELS "golden" TIMEOUT 900)
 else()
   message(STATUS "lcv_eval_golden_kitti00: ${lcv_kitti00} not found, golden test not registered")
 endif()

@@ -179,3 +179,190 @@ TEST(ConstraintSimulator, TheFrameStoreHorizonFollowsTheLatestFrameDriven) {
     EXPECT_FALSE(simulator.verify(400, 10).available);  // outside the route
   }
 }
+
+namespace {
+
+// Drives the simulator over `route` and returns, for every frame with a true earlier pass, whether
+// retrieval proposed a frame of it (a candidate that is a true loop of the frame).
+std::vector<int> pass_detections(const lcv::Route& route, const lcv::SimulatorOptions& options) {
+  lcv::ConstraintSimulator simulator;
+  EXPECT_TRUE(simulator.init(route, options).ok());
+  std::vector<int> detected;
+  std::vector<lcv::RetrievalCandidate> candidates;
+  for (std::uint32_t frame = 0; frame < route.poses.size(); ++frame) {
+    (void)simulator.odometry(frame);
+    simulator.candidates(frame, &candidates);
+    if (!simulator.has_loop_partner(frame) || frame == 0) {
+      detected.push_back(-1);
+      continue;
+    }
+    int hit = 0;
+    for (const lcv::RetrievalCandidate& c : candidates) {
+      hit |= simulator.is_loop(frame, c.frame) ? 1 : 0;
+    }
+    detected.push_back(hit);
+  }
+  return detected;
+}
+
+// Mean length of the runs of misses (0) between frames with a pass (-1 ends a run), and the
+// fraction of such frames detected.
+std::pair<double, double> miss_runs(const std::vector<int>& detected) {
+  std::size_t runs = 0, misses = 0, hits = 0, run = 0;
+  for (const int d : detected) {
+    if (d == 0) {
+      ++misses;
+      ++run;
+      continue;
+    }
+    hits += d == 1 ? 1U : 0U;
+    runs += run > 0 ? 1U : 0U;
+    run = 0;
+  }
+  runs += run > 0 ? 1U : 0U;
+  return {runs > 0 ? static_cast<double>(misses) / static_cast<double>(runs) : 0.0,
+          static_cast<double>(hits) / static_cast<double>(hits + misses)};
+}
+
+// Out along a straight street (x = 0.5 m per frame, heading 0) and back 3 m to the side.
+lcv::Route out_and_back(int frames_each_way) {
+  lcv::Route route;
+  route.name = "out-and-back";
+  for (int f = 0; f < frames_each_way; ++f) {
+    route.poses.emplace_back(0.5 * f, 0.0, 0.0);
+  }
+  for (int f = 0; f < frames_each_way; ++f) {
+    route.poses.emplace_back(0.5 * (frames_each_way - 1 - f), 3.0, 3.14159265358979323846);
+  }
+  return route;
+}
+
+lcv::SimulatorOptions without_realism() {
+  lcv::SimulatorOptions options;
+  options.correlated_misses = false;
+  options.view_direction = false;
+  options.measured_false_inliers = false;
+  return options;
+}
+
+}  // namespace
+
+TEST(ConstraintSimulatorRealism, MissesComeInRunsOfTheConfiguredMeanLength) {
+  // 1.5 km out along a straight street and back: every frame of the way back has exactly one
+  // earlier pass (about 40 frames within 10 m); 3 candidates a frame, no look-alikes, so that a
+  // distractor rarely lands in the pass (3 x 40 of 3000 frames).
+  const lcv::Route route = out_and_back(3000);
+  lcv::SimulatorOptions options = without_realism();
+  options.revisit_detection_probability = 0.6;
+  options.candidates_per_frame = 3;
+  options.lookalike_fraction = 0.0;
+  const auto [independent_run, independent_rate] = miss_runs(pass_detections(route, options));
+  options.correlated_misses = true;
+  options.revisit_miss_run_frames = 10.0;
+  const auto [correlated_run, correlated_rate] = miss_runs(pass_detections(route, options));
+  std::printf("miss runs: independent %.2f frames (detected %.3f), correlated %.2f (%.3f)\n",
+              independent_run, independent_rate, correlated_run, correlated_rate);
+  // Independent misses at p = 0.6 last 1 / 0.6 = 1.7 frames; the chain's 10 (8.3 measured: a
+  // distractor in the pass, 4 % a frame, cuts a run), at the same marginal detection rate.
+  EXPECT_LT(independent_run, 2.2);
+  EXPECT_GT(correlated_run, 7.0);
+  EXPECT_LT(correlated_run, 12.0);
+  EXPECT_NEAR(independent_rate, 0.6, 0.05);
+  EXPECT_NEAR(correlated_rate, 0.6, 0.08);
+  // A mean miss run that p cannot give (hit runs shorter than one frame) is refused.
+  options.revisit_detection_probability = 0.2;
+  options.revisit_miss_run_frames = 1.0;
+  lcv::ConstraintSimulator simulator;
+  EXPECT_FALSE(simulator.init(route, options).ok());
+}
+
+TEST(ConstraintSimulatorRealism, ViewOverlapFollowsTheHeadingDifference) {
+  lcv::Route route;
+  route.name = "headings";
+  const double degree = 3.14159265358979323846 / 180.0;
+  for (const double heading : {0.0, 20.0, 50.0, 75.0, 120.0, 180.0, -170.0, 350.0}) {
+    route.poses.emplace_back(0.0, static_cast<double>(route.poses.size()), heading * degree);
+  }
+  lcv::ConstraintSimulator simulator;
+  lcv::SimulatorOptions options;  // full overlap up to 25 deg, none from 75 deg
+  ASSERT_TRUE(simulator.init(route, options).ok());
+  EXPECT_DOUBLE_EQ(simulator.view_overlap(0, 1), 1.0);
+  EXPECT_NEAR(simulator.view_overlap(0, 2), 0.5, 1e-12);
+  EXPECT_NEAR(simulator.view_overlap(0, 3), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(simulator.view_overlap(0, 4), 0.0);
+  EXPECT_DOUBLE_EQ(simulator.view_overlap(5, 6), 1.0);    // 180 and -170 deg: 10 deg apart
+  EXPECT_DOUBLE_EQ(simulator.view_overlap(0, 7), 1.0);    // 0 and 350 deg: 10 deg apart
+  EXPECT_NEAR(simulator.view_overlap(2, 7), 0.3, 1e-12);  // 60 deg
+  options.view_direction = false;
+  ASSERT_TRUE(simulator.init(route, options).ok());
+  EXPECT_DOUBLE_EQ(simulator.view_overlap(0, 5), 1.0);
+  options.view_direction = true;
+  options.view_no_overlap_deg = 20.0;  // below the full-overlap angle
+  EXPECT_FALSE(simulator.init(route, options).ok());
+}
+
+TEST(ConstraintSimulatorRealism, OppositeRevisitsVerifyAsDifferentPlaces) {
+  // Every frame of the way back is a true revisit seen in the opposite direction.
+  const lcv::Route route = out_and_back(600);
+  for (const bool view_direction : {false, true}) {
+    lcv::SimulatorOptions options;
+    options.view_direction = view_direction;
+    options.frame_store_capacity = 0;
+    lcv::ConstraintSimulator simulator;
+    ASSERT_TRUE(simulator.init(route, options).ok());
+    std::size_t pairs = 0, passed = 0;
+    for (std::uint32_t frame = 700; frame < 1200; frame += 2) {
+      const auto back = static_cast<std::uint32_t>(1199 - frame);  // the same place on the way out
+      ASSERT_TRUE(simulator.is_loop(frame, back));
+      const lcv::VerificationResult r = simulator.verify(frame, back);
+      ASSERT_TRUE(r.available);
+      ++pairs;
+      passed += r.inliers >= 8 ? 1U : 0U;
+    }
+    const double rate = static_cast<double>(passed) / static_cast<double>(pairs);
+    if (view_direction) {
+      // As a different place of the measured table: 18 of its 101 percentiles reach 8.
+      EXPECT_LT(rate, 0.3) << pairs;
+    } else {
+      EXPECT_GT(rate, 0.6) << pairs;  // the former oracle: distance only
+    }
+  }
+}
+
+TEST(ConstraintSimulatorRealism, DifferentPlacesDrawTheMeasuredPercentiles) {
+  lcv::CampusRouteOptions route_options;
+  route_options.frames = 3000;
+  const lcv::Route route = lcv::campus_route(route_options);
+  for (const bool measured : {true, false}) {
+    lcv::SimulatorOptions options;
+    options.measured_false_inliers = measured;
+    options.lookalike_fraction = 0.0;
+    options.frame_store_capacity = 0;
+    lcv::ConstraintSimulator simulator;
+    ASSERT_TRUE(simulator.init(route, options).ok());
+    double sum = 0.0;
+    std::size_t pairs = 0, at_least_8 = 0, above_table = 0;
+    for (std::uint32_t query = 1500; query < 3000; query += 3) {
+      for (std::uint32_t match = 0; match < 1400; match += 97) {
+        if (simulator.true_distance(query, match) < 30.0) {
+          continue;
+        }
+        const std::uint32_t inliers = simulator.verify(query, match).inliers;
+        sum += inliers;
+        ++pairs;
+        at_least_8 += inliers >= 8 ? 1U : 0U;
+        above_table += inliers > 22 ? 1U : 0U;
+      }
+    }
+    const double mean = sum / static_cast<double>(pairs);
+    const double rate = static_cast<double>(at_least_8) / static_cast<double>(pairs);
+    if (measured) {
+      EXPECT_NEAR(mean, 3.57, 0.3) << pairs;  // the table's mean (rtabmap_samples)
+      EXPECT_NEAR(rate, 18.0 / 101.0, 0.03);
+      EXPECT_EQ(above_table, 0U);  // never beyond the largest measured value
+    } else {
+      EXPECT_NEAR(mean, 2.5, 0.3) << pairs;  // floor of an exponential of mean 3
+      EXPECT_NEAR(rate, std::exp(-8.0 / 3.0), 0.02);
+    }
+  }
+}

@@ -57,13 +57,12 @@ inline std::vector<std::pair<int, int>> load_rtabmap_loops(const std::string& pa
   return loops;
 }
 
-/// As many non-loop pairs as there are loops, drawn with a seeded Pcg32 among pairs (q, m), q > m,
-/// that are at least kMinimumGap frames apart (temporal neighbours overlap and are neither
-/// proposed nor scored, MISSION.md) and whose match frame is more than kAmbiguousRadius frames
-/// from every ground-truth match of q (views next to a true loop overlap partly; they are neither
-/// positives nor negatives).
-inline std::vector<std::pair<int, int>> draw_rtabmap_non_loops(
-    const std::vector<std::pair<int, int>>& loops, int image_count, std::uint64_t seed) {
+/// Every non-loop pair of rtabmap_samples: pairs (q, m), q > m, that are at least kMinimumGap
+/// frames apart (temporal neighbours overlap and are neither proposed nor scored, MISSION.md) and
+/// whose match frame is more than kAmbiguousRadius frames from every ground-truth match of q (views
+/// next to a true loop overlap partly; they are neither positives nor negatives).
+inline std::vector<std::pair<int, int>> rtabmap_non_loop_pool(
+    const std::vector<std::pair<int, int>>& loops, int image_count) {
   constexpr int kMinimumGap = 10;
   constexpr int kAmbiguousRadius = 3;
   std::set<std::pair<int, int>> excluded;
@@ -80,6 +79,13 @@ inline std::vector<std::pair<int, int>> draw_rtabmap_non_loops(
       }
     }
   }
+  return candidates;
+}
+
+/// loops.size() pairs drawn without replacement from rtabmap_non_loop_pool (seeded).
+inline std::vector<std::pair<int, int>> draw_rtabmap_non_loops(
+    const std::vector<std::pair<int, int>>& loops, int image_count, std::uint64_t seed) {
+  std::vector<std::pair<int, int>> candidates = rtabmap_non_loop_pool(loops, image_count);
   Pcg32 generator(seed, 1);
   std::vector<std::pair<int, int>> chosen;
   for (std::size_t k = 0; k < loops.size() && !candidates.empty(); ++k) {

@@ -2,6 +2,7 @@
 // many non-loop pairs (seeded draw, real_images.hpp), precision and recall over TH = 8..16.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -155,6 +156,48 @@ TEST_F(RtabmapSamples, DISABLED_Sweep) {
           static_cast<double>(ratio), static_cast<double>(threshold), c.precision[8], c.recall[8],
           c.precision[12], c.recall[12], c.precision[16], c.recall[16]);
     }
+  }
+}
+
+// The different-place inliers of every non-loop pair (rtabmap_non_loop_pool), with each verifier
+// preset, as percentiles: the constraint simulator's different-place model draws from this table
+// (SimulatorOptions::false_inliers_quantiles, docs/simulator_realism.md). Run with
+// `build/host/bin/lcv_test_verification --gtest_also_run_disabled_tests
+//  --gtest_filter='*DifferentPlaceInlierQuantiles'`.
+TEST_F(RtabmapSamples, DISABLED_DifferentPlaceInlierQuantiles) {
+  PairVerifier verifier;
+  const auto report = [&](const char* name, const std::vector<std::pair<int, int>>& pairs) {
+    std::vector<std::uint32_t> inliers;
+    double sum = 0.0;
+    for (const auto& [query, match] : pairs) {
+      const VerificationResult r =
+          verifier.verify(static_cast<FrameIndex>(query), static_cast<FrameIndex>(match));
+      ASSERT_TRUE(r.available);
+      inliers.push_back(r.inliers);
+      sum += r.inliers;
+    }
+    std::sort(inliers.begin(), inliers.end());
+    std::size_t at_least_8 = 0;
+    for (const std::uint32_t n : inliers) {
+      at_least_8 += n >= 8 ? 1U : 0U;
+    }
+    std::printf("%s: %zu pairs, mean %.2f, >= 8: %.3f; percentiles 0, 1, ..., 100:", name,
+                inliers.size(), sum / static_cast<double>(inliers.size()),
+                static_cast<double>(at_least_8) / static_cast<double>(inliers.size()));
+    for (std::size_t q = 0; q <= 100; ++q) {
+      const std::size_t index = std::min(inliers.size() - 1, (inliers.size() - 1) * q / 100);
+      std::printf("%s%u", q == 0 ? " " : ", ", inliers[index]);
+    }
+    std::printf("\n");
+  };
+  for (const bool precision : {true, false}) {
+    std::printf("verification.preset %s\n", precision ? "precision" : "recall");
+    ASSERT_TRUE(verifier
+                    .init(&store_, precision ? PairVerifierOptions::precision_oriented()
+                                             : PairVerifierOptions{})
+                    .ok());
+    report("different places", test::rtabmap_non_loop_pool(loops_, kImageCount));
+    report("loops", loops_);
   }
 }
 

@@ -53,6 +53,12 @@ double clamp01(double value) {
   return std::min(1.0, std::max(0.0, value));
 }
 
+constexpr double kPi = 3.14159265358979323846;
+// Passes of consecutive frames whose ends lie this close continue each other (the closest frame
+// moves by about one frame per frame; rank noise and gaps in the run move it further).
+constexpr std::uint32_t kPassSlackFrames = 5;
+constexpr std::size_t kPassReserve = 256;
+
 }  // namespace
 
 std::int64_t ConstraintSimulator::cell_key(double x, double y, double size) const noexcept {
@@ -134,6 +140,38 @@ Status ConstraintSimulator::init(const Route& route, const SimulatorOptions& opt
   build_index(lookalike_cell_, &lookalike_keys_, &lookalike_start_, &lookalike_frames_);
   scratch_frames_.reserve(1024);
   latest_frame_ = 0;
+
+  // The correlated-misses chain: P(hit | miss) = 1 / mean miss run, P(miss | hit) from the
+  // stationary probability p = P(hit | miss) / (P(hit | miss) + P(miss | hit)).
+  const double p = options.revisit_detection_probability;
+  if (options.correlated_misses) {
+    if (options.revisit_miss_run_frames < 1.0) {
+      return Status::error(StatusCode::kInvalidArgument,
+                           "simulator: revisit_miss_run_frames must be at least 1");
+    }
+    hit_after_miss_ = 1.0 / options.revisit_miss_run_frames;
+    const double miss_after_hit = p > 0.0 ? hit_after_miss_ * (1.0 - p) / p : 1.0;
+    if (p > 0.0 && miss_after_hit > 1.0) {
+      return Status::error(StatusCode::kInvalidArgument,
+                           "simulator: revisit_miss_run_frames is too short for "
+                           "revisit_detection_probability (runs of hits would last under a frame)");
+    }
+    hit_after_hit_ = 1.0 - miss_after_hit;
+    if (p <= 0.0) {
+      hit_after_miss_ = 0.0;
+    }
+  }
+  if (options.view_direction && !(options.view_full_overlap_deg >= 0.0 &&
+                                  options.view_no_overlap_deg > options.view_full_overlap_deg &&
+                                  options.view_no_overlap_deg <= 180.0)) {
+    return Status::error(StatusCode::kInvalidArgument,
+                         "simulator: need 0 <= view_full_overlap_deg < view_no_overlap_deg <= 180");
+  }
+  passes_.clear();
+  previous_passes_.clear();
+  passes_.reserve(kPassReserve);
+  previous_passes_.reserve(kPassReserve);
+  passes_frame_ = 0;
   return Status();
 }
 
@@ -169,6 +207,56 @@ double ConstraintSimulator::true_distance(std::uint32_t a, std::uint32_t b) cons
   return (route_->poses[a].translation() - route_->poses[b].translation()).norm();
 }
 
+double ConstraintSimulator::view_overlap(std::uint32_t a, std::uint32_t b) const noexcept {
+  if (!options_.view_direction || a >= route_->poses.size() || b >= route_->poses.size()) {
+    return 1.0;
+  }
+  // Heading difference in [0, pi]; plain arithmetic (no libm), the same on every target.
+  double difference = route_->poses[a].angle() - route_->poses[b].angle();
+  while (difference > kPi) {
+    difference -= 2.0 * kPi;
+  }
+  while (difference < -kPi) {
+    difference += 2.0 * kPi;
+  }
+  const double degrees = std::fabs(difference) * (180.0 / kPi);
+  if (degrees <= options_.view_full_overlap_deg) {
+    return 1.0;
+  }
+  if (degrees >= options_.view_no_overlap_deg) {
+    return 0.0;
+  }
+  return (options_.view_no_overlap_deg - degrees) /
+         (options_.view_no_overlap_deg - options_.view_full_overlap_deg);
+}
+
+bool ConstraintSimulator::pass_retrievable(std::uint32_t first, std::uint32_t last) noexcept {
+  const Pass* before = nullptr;
+  for (const Pass& pass : previous_passes_) {
+    if (pass.first <= last + kPassSlackFrames && first <= pass.last + kPassSlackFrames) {
+      before = &pass;
+      break;
+    }
+  }
+  const double p = before == nullptr     ? options_.revisit_detection_probability
+                   : before->retrievable ? hit_after_hit_
+                                         : hit_after_miss_;
+  const bool retrievable = retrieval_random_.bernoulli(p);
+  if (passes_.size() < passes_.capacity()) {  // never reallocates: a pass beyond is a new one
+    passes_.push_back({first, last, retrievable});
+  }
+  return retrievable;
+}
+
+double ConstraintSimulator::false_inliers(Pcg32* random) const noexcept {
+  const double u = random->uniform_real();  // one draw either way: the sequence is the same
+  if (options_.measured_false_inliers) {
+    const auto index = std::min<std::size_t>(100, static_cast<std::size_t>(u * 101.0));
+    return kMeasuredFalseInlierPercentiles[index];
+  }
+  return -options_.false_inliers_mean * det::log(1.0 - u);
+}
+
 bool ConstraintSimulator::is_loop(std::uint32_t a, std::uint32_t b) const noexcept {
   return a < route_->poses.size() && b < route_->poses.size() &&
          true_distance(a, b) < options_.loop_distance_m;
@@ -199,6 +287,14 @@ SE2 ConstraintSimulator::odometry(std::uint32_t frame) noexcept {
 void ConstraintSimulator::candidates(std::uint32_t frame, std::vector<RetrievalCandidate>* out) {
   out->clear();
   latest_frame_ = std::max(latest_frame_, frame);
+  if (frame != passes_frame_ || frame == 0) {  // a new frame: its passes follow the last frame's
+    previous_passes_.swap(passes_);
+    if (frame != passes_frame_ + 1) {
+      previous_passes_.clear();  // not the next frame: no pass continues
+    }
+    passes_.clear();
+    passes_frame_ = frame;
+  }
   if (frame >= route_->poses.size() || frame <= first_eligible_frame_) {
     return;
   }
@@ -228,13 +324,21 @@ void ConstraintSimulator::candidates(std::uint32_t frame, std::vector<RetrievalC
     while (end < scratch_frames_.size() && scratch_frames_[end] == scratch_frames_[end - 1] + 1) {
       ++end;
     }
-    if (retrieval_random_.bernoulli(options_.revisit_detection_probability)) {
-      std::uint32_t closest = scratch_frames_[begin];
-      for (std::size_t i = begin; i < end; ++i) {
-        if (true_distance(frame, scratch_frames_[i]) < true_distance(frame, closest)) {
-          closest = scratch_frames_[i];
-        }
+    std::uint32_t closest = scratch_frames_[begin];
+    for (std::size_t i = begin; i < end; ++i) {
+      if (true_distance(frame, scratch_frames_[i]) < true_distance(frame, closest)) {
+        closest = scratch_frames_[i];
       }
+    }
+    bool detected = options_.correlated_misses
+                        ? pass_retrievable(scratch_frames_[begin], scratch_frames_[end - 1])
+                        : retrieval_random_.bernoulli(options_.revisit_detection_probability);
+    if (detected && options_.view_direction) {
+      const double floor = options_.view_retrieval_floor;
+      const double retrieved = floor + (1.0 - floor) * view_overlap(frame, closest);
+      detected = retrieved >= 1.0 || retrieval_random_.bernoulli(retrieved);
+    }
+    if (detected) {
       for (std::size_t n = 0; n < options_.revisit_frames; ++n) {
         const double offset = std::round(options_.rank_noise_frames * retrieval_random_.normal());
         const double proposed = std::min(static_cast<double>(last - 1),
@@ -293,10 +397,12 @@ VerificationResult ConstraintSimulator::verify(FrameIndex query, FrameIndex matc
   // Deterministic per pair: the draws come from a generator seeded by the pair.
   Pcg32 random(mix64(options_.seed ^ mix64((std::uint64_t{a} << 32U) | b)), 4);
   double inliers = 0.0;
-  const double false_count = -options_.false_inliers_mean * det::log(1.0 - random.uniform_real());
+  const double false_count = false_inliers(&random);
   if (is_loop(a, b)) {
     if (random.bernoulli(options_.true_failure_probability)) {
       inliers = false_count;
+    } else if (options_.view_direction && random.uniform_real() >= view_overlap(a, b)) {
+      inliers = false_count;  // the views do not overlap: a different place to the verifier
     } else {
       inliers = options_.true_inliers *
                 det::exp(-true_distance(a, b) / options_.true_inliers_decay_m) *
@@ -338,7 +444,8 @@ void declare_simulator_config(ConfigSchema* schema, SimulatorOptions* o) {
   real("odometry_heading_sigma_per_metre", &o->odometry_heading_sigma_per_metre,
        d.odometry_heading_sigma_per_metre, 0.0, 1.0, "yaw random walk (rad/sqrt(m))");
   real("revisit_detection_probability", &o->revisit_detection_probability,
-       d.revisit_detection_probability, 0.0, 1.0, "a true earlier pass appears among candidates");
+       d.revisit_detection_probability, 0.0, 1.0,
+       "a true earlier pass in the same direction appears among candidates");
   schema->add_integer<std::size_t>("simulator.revisit_frames", &o->revisit_frames, d.revisit_frames,
                                    1, 50, "frames proposed per detected pass");
   real("rank_noise_frames", &o->rank_noise_frames, d.rank_noise_frames, 0.0, 1000.0,
@@ -370,6 +477,21 @@ void declare_simulator_config(ConfigSchema* schema, SimulatorOptions* o) {
        "mean inliers of a look-alike pair");
   real("lookalike_inliers_sigma", &o->lookalike_inliers_sigma, d.lookalike_inliers_sigma, 0.0, 1e4,
        "spread of look-alike inliers");
+  schema->add_bool("simulator.correlated_misses", &o->correlated_misses, d.correlated_misses,
+                   "retrieval misses come in runs along a revisit (two-state Markov chain)");
+  real("revisit_miss_run_frames", &o->revisit_miss_run_frames, d.revisit_miss_run_frames, 1.0, 1e6,
+       "mean length of a run of retrieval misses (frames)");
+  schema->add_bool("simulator.view_direction", &o->view_direction, d.view_direction,
+                   "retrieval and true-pair verification fade with the heading difference");
+  real("view_full_overlap_deg", &o->view_full_overlap_deg, d.view_full_overlap_deg, 0.0, 180.0,
+       "heading difference up to which views overlap fully (deg)");
+  real("view_no_overlap_deg", &o->view_no_overlap_deg, d.view_no_overlap_deg, 0.0, 180.0,
+       "heading difference from which views do not overlap (deg)");
+  real("view_retrieval_floor", &o->view_retrieval_floor, d.view_retrieval_floor, 0.0, 1.0,
+       "retrieval probability factor of a revisit whose views do not overlap");
+  schema->add_bool("simulator.measured_false_inliers", &o->measured_false_inliers,
+                   d.measured_false_inliers,
+                   "different-place inliers from the percentiles measured on real pairs");
   schema->add_integer<std::size_t>("frame_store.capacity", &o->frame_store_capacity,
                                    d.frame_store_capacity, 0, 100000000,
                                    "frames the verifier holds, as the pipeline's key (0 = all)");

@@ -28,6 +28,17 @@
 //   0 = every frame): once frame t has been driven (odometry() or candidates()), a pair with a
 //   frame at or below t - frame_store_capacity is unavailable. lcv_eval gives the sampler the
 //   same horizon (GuidedSamplerOptions::verifier_horizon), so the rule is exercised and reported.
+// - Realism (docs/simulator.md "Realism switches"; each a switch, on by default, its parameters
+//   measured before any setting was compared): retrieval misses come in runs along a revisit
+//   (correlated_misses: a two-state Markov chain per pass with the same marginal detection
+//   probability); true-pair verification fades with the viewing-direction difference of the two
+//   frames (view_direction: full below view_full_overlap_deg, none above view_no_overlap_deg,
+//   where a revisit verifies as a different place) and retrieval with it down to
+//   view_retrieval_floor (the rendered campus retrieves half of its opposite-direction revisits);
+//   different places draw their inliers from the percentiles measured on the shared real pairs
+//   (measured_false_inliers: rtabmap_samples with the pipeline's default verifier, instead of an
+//   exponential of mean false_inliers_mean). Off, each gives back the simulator as it was, draw for
+//   draw.
 // The simulator knows the ground truth; nothing of it leaks to the sampler except through these
 // three channels. init() precomputes (allocates); per-frame calls do not allocate except
 // candidates(), which fills a caller-owned vector (reserve N_t to keep it allocation-free).
@@ -57,7 +68,7 @@ struct SimulatorOptions {
   double odometry_heading_bias_per_metre = 0.0003;  ///< yaw bias (rad per metre)
   double odometry_heading_sigma_per_metre = 0.002;  ///< yaw random walk (rad per sqrt(metre))
   // Retrieval.
-  double revisit_detection_probability = 0.6;
+  double revisit_detection_probability = 0.98;  ///< same direction (measured; was 0.6 assumed)
   std::size_t revisit_frames = 3;
   double rank_noise_frames = 3.0;
   double true_score_mean = 0.55;
@@ -75,6 +86,21 @@ struct SimulatorOptions {
   double false_inliers_mean = 3.0;
   double lookalike_inliers_mean = 22.0;
   double lookalike_inliers_sigma = 8.0;
+  // Realism switches (measured: docs/simulator.md "Realism switches").
+  /// Retrieval misses correlated along a revisit: per pass, P(hit | hit before) and
+  /// P(hit | miss before) are chosen so that the marginal is revisit_detection_probability and a
+  /// run of misses lasts revisit_miss_run_frames on average. Off: independent per frame.
+  bool correlated_misses = true;
+  double revisit_miss_run_frames = 1.0;
+  /// True-pair verification fades with the heading difference of the two frames (view_overlap);
+  /// retrieval detects a pass with probability x (floor + (1 - floor) x overlap).
+  bool view_direction = true;
+  double view_full_overlap_deg = 25.0;
+  double view_no_overlap_deg = 75.0;
+  double view_retrieval_floor = 0.47;
+  /// Different-place inliers drawn from the percentile table measured on the shared real pairs
+  /// (kMeasuredFalseInlierPercentiles); off: exponential of mean false_inliers_mean.
+  bool measured_false_inliers = true;
   /// Frames whose features the verifier holds (the pipeline's frame_store.capacity); 0 = all.
   std::size_t frame_store_capacity = 4000;
   std::uint64_t seed = 1;
@@ -103,12 +129,26 @@ class ConstraintSimulator final : public Verifier {
     return has_partner_[frame];
   }
   [[nodiscard]] double true_distance(std::uint32_t a, std::uint32_t b) const noexcept;
+  /// Fraction of the views of frames a and b that overlap, from their heading difference: 1 up to
+  /// view_full_overlap_deg, 0 from view_no_overlap_deg, linear between (1 when view_direction is
+  /// off).
+  [[nodiscard]] double view_overlap(std::uint32_t a, std::uint32_t b) const noexcept;
   [[nodiscard]] const Route& route() const noexcept { return *route_; }
   [[nodiscard]] double travelled(std::uint32_t frame) const noexcept { return distance_[frame]; }
   [[nodiscard]] const SimulatorOptions& options() const noexcept { return options_; }
 
  private:
+  /// A pass (run of consecutive earlier frames) of the latest frame's revisits, for the
+  /// correlated-misses chain: the next frame's pass that overlaps it inherits its state.
+  struct Pass {
+    std::uint32_t first = 0;
+    std::uint32_t last = 0;
+    bool retrievable = false;
+  };
+
   [[nodiscard]] std::int64_t cell_key(double x, double y, double size) const noexcept;
+  [[nodiscard]] bool pass_retrievable(std::uint32_t first, std::uint32_t last) noexcept;
+  [[nodiscard]] double false_inliers(Pcg32* random) const noexcept;
   [[nodiscard]] std::int64_t twin_of(std::int64_t lookalike_cell) const noexcept;
   void revisit_frames(std::uint32_t frame, std::vector<std::uint32_t>* out) const;
 
@@ -130,7 +170,23 @@ class ConstraintSimulator final : public Verifier {
   std::uint32_t first_eligible_frame_ = 0;  // first frame with minimum_travel_m behind it
   std::uint32_t latest_frame_ = 0;          // latest frame driven (odometry() or candidates())
   std::vector<std::uint32_t> scratch_frames_;
+  std::vector<Pass> passes_;           // the passes of the frame candidates() was last called for
+  std::vector<Pass> previous_passes_;  // those of the frame before
+  std::uint32_t passes_frame_ = 0;     // the frame passes_ belong to
+  double hit_after_hit_ = 0.0;         // the correlated-misses chain's transition probabilities
+  double hit_after_miss_ = 0.0;
 };
+
+/// Different-place inliers measured on the shared real pairs, percentiles 0, 1, ..., 100: every
+/// non-loop pair of rtabmap_samples (2280 pairs) with the pipeline's default verifier
+/// (verification.preset "precision"), `lcv_test_verification --gtest_also_run_disabled_tests
+/// --gtest_filter='*DifferentPlaceInlierQuantiles'`: mean 3.57, 17.9 % reach TH = 8. A draw
+/// takes one of the 101 values with equal probability.
+inline constexpr std::uint8_t kMeasuredFalseInlierPercentiles[101] = {
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,  0,  0,  0,  0,  0,  0,  0,  0, 0, 0, 0,
+    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1,  1,  1,  2,  2,  2,  2,  2,  2, 3, 3, 3,
+    3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5,  5,  5,  5,  6,  6,  6,  6,  6, 6, 6, 7,
+    7, 7, 7, 7, 7, 8, 8, 8, 8, 8, 9, 9, 9, 9, 10, 10, 10, 10, 11, 11, 12, 13, 22};
 
 }  // namespace lcv
 
