@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Measures, on an lcv_firmware_demo run of the rendered campus with every candidate verified, what
-the constraint simulator's realism switches need (docs/simulator.md "Realism switches"): the
+the constraint simulator's realism switches need (docs/guided_sampling.md "Realism switches"): the
 verifier's inliers for different places (> 20 m apart) and for true pairs (< 10 m) by heading
 difference and by distance, and retrieval by pass: for each frame and each earlier pass (a run of
 consecutive frames within 10 m, at least 100 m of travel back) whether a candidate of the frame

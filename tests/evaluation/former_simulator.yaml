@@ -1,5 +1,5 @@
 %YAML:1.0
-# The constraint simulator before its realism switches (docs/simulator.md "Realism switches"):
+# The constraint simulator before its realism switches (docs/guided_sampling.md "Realism switches"):
 # independent retrieval misses at p = 0.6, distance-only verification, exponential different-place
 # inliers. lcv_eval_golden_kitti00_former runs with it against the golden file recorded before the
 # switches existed: off, they give back the former simulator draw for draw.

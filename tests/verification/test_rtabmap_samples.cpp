@@ -161,7 +161,8 @@ TEST_F(RtabmapSamples, DISABLED_Sweep) {
 
 // The different-place inliers of every non-loop pair (rtabmap_non_loop_pool), with each verifier
 // preset, as percentiles: the constraint simulator's different-place model draws from this table
-// (SimulatorOptions::false_inliers_quantiles, docs/simulator_realism.md). Run with
+// (kMeasuredFalseInlierPercentiles in constraint_simulator.hpp, docs/guided_sampling.md "Realism
+// switches"). Run with
 // `build/host/bin/lcv_test_verification --gtest_also_run_disabled_tests
 //  --gtest_filter='*DifferentPlaceInlierQuantiles'`.
 TEST_F(RtabmapSamples, DISABLED_DifferentPlaceInlierQuantiles) {

@@ -28,7 +28,7 @@
 //   0 = every frame): once frame t has been driven (odometry() or candidates()), a pair with a
 //   frame at or below t - frame_store_capacity is unavailable. lcv_eval gives the sampler the
 //   same horizon (GuidedSamplerOptions::verifier_horizon), so the rule is exercised and reported.
-// - Realism (docs/simulator.md "Realism switches"; each a switch, on by default, its parameters
+// - Realism (docs/guided_sampling.md "Realism switches"; each a switch, on by default, its parameters
 //   measured before any setting was compared): retrieval misses come in runs along a revisit
 //   (correlated_misses: a two-state Markov chain per pass with the same marginal detection
 //   probability); true-pair verification fades with the viewing-direction difference of the two
@@ -86,7 +86,7 @@ struct SimulatorOptions {
   double false_inliers_mean = 3.0;
   double lookalike_inliers_mean = 22.0;
   double lookalike_inliers_sigma = 8.0;
-  // Realism switches (measured: docs/simulator.md "Realism switches").
+  // Realism switches (measured: docs/guided_sampling.md "Realism switches").
   /// Retrieval misses correlated along a revisit: per pass, P(hit | hit before) and
   /// P(hit | miss before) are chosen so that the marginal is revisit_detection_probability and a
   /// run of misses lasts revisit_miss_run_frames on average. Off: independent per frame.
