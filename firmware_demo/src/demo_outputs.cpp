@@ -338,141 +338,126 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
   const StageTimingTable& timing = pipeline.timing();
   // Every string escaped, every non-finite number null and counted (lcv/core/json_writer.hpp).
   JsonWriter w(out);
-  const auto member_real = [&w](const char* name, double value, int decimals) {
-    w.key(name);
-    w.real(value, decimals);
-  };
-  const auto member_unsigned = [&w](const char* name, std::uint64_t value) {
-    w.key(name);
-    w.unsigned_integer(value);
-  };
   w.begin_object();
   w.key("source");
   w.string(counters.source);
-  member_unsigned("frames", n);
-  member_unsigned("image_width", pipeline.camera().width);
-  member_unsigned("image_height", pipeline.camera().height);
-  member_unsigned("pairs_per_frame", config.sampler_options.pairs_per_frame);
+  w.member_unsigned("frames", n);
+  w.member_unsigned("image_width", pipeline.camera().width);
+  w.member_unsigned("image_height", pipeline.camera().height);
+  w.member_unsigned("pairs_per_frame", config.sampler_options.pairs_per_frame);
   w.key("setting");
   w.string(setting_name(config.sampler_options.setting));
-  member_real("frame_ms_p50", percentile(frame_ms, 0.5), 3);
-  member_real("frame_ms_p99", percentile(frame_ms, 0.99), 3);
-  member_real("frame_ms_max",
-              frame_ms.empty() ? 0.0 : *std::max_element(frame_ms.begin(), frame_ms.end()), 3);
+  w.member_real("frame_ms_p50", percentile(frame_ms, 0.5), 3);
+  w.member_real("frame_ms_p99", percentile(frame_ms, 0.99), 3);
+  w.member_real("frame_ms_max",
+                frame_ms.empty() ? 0.0 : *std::max_element(frame_ms.begin(), frame_ms.end()), 3);
   w.key("stages");
   w.begin_object();
   for (std::size_t s = 0; s < timing.stage_count(); ++s) {
     w.key(timing.name(s));
     w.begin_object();
-    member_unsigned("count", timing.count(s));
-    member_real("p50", timing.quantile_us(s, 0.5) / 1000.0, 3);
-    member_real("p99", timing.quantile_us(s, 0.99) / 1000.0, 3);
-    member_real("max", static_cast<double>(timing.max_us(s)) / 1000.0, 3);
-    member_real("mean",
-                timing.count(s) > 0 ? static_cast<double>(timing.total_us(s)) / 1000.0 /
-                                          static_cast<double>(timing.count(s))
-                                    : 0.0,
-                3);
-    member_real("budget_ms", static_cast<double>(timing.budget_us(s)) / 1000.0, 3);
-    member_unsigned("overruns", timing.overruns(s));
-    member_unsigned("allocations", timing.allocations(s));
-    member_unsigned("max_allocations_per_frame", timing.max_allocations(s));
+    w.member_unsigned("count", timing.count(s));
+    w.member_real("p50", timing.quantile_us(s, 0.5) / 1000.0, 3);
+    w.member_real("p99", timing.quantile_us(s, 0.99) / 1000.0, 3);
+    w.member_real("max", static_cast<double>(timing.max_us(s)) / 1000.0, 3);
+    w.member_real("mean",
+                  timing.count(s) > 0 ? static_cast<double>(timing.total_us(s)) / 1000.0 /
+                                            static_cast<double>(timing.count(s))
+                                      : 0.0,
+                  3);
+    w.member_real("budget_ms", static_cast<double>(timing.budget_us(s)) / 1000.0, 3);
+    w.member_unsigned("overruns", timing.overruns(s));
+    w.member_unsigned("allocations", timing.allocations(s));
+    w.member_unsigned("max_allocations_per_frame", timing.max_allocations(s));
     w.end_object();
   }
   w.end_object();
-  member_real("deadline_ms", counters.deadline_ms, 3);
-  member_unsigned("deadline_misses", counters.deadline_misses);
+  w.member_real("deadline_ms", counters.deadline_ms, 3);
+  w.member_unsigned("deadline_misses", counters.deadline_misses);
   // Not counted (-1) is null in JSON, never a 0 that would read as "allocation-free".
-  w.key("allocations_after_init");
-  if (counters.allocations_after_init < 0) {
-    w.null();
-  } else {
-    w.integer(static_cast<std::int64_t>(counters.allocations_after_init));
-  }
+  w.member_count_or_null("allocations_after_init",
+                         static_cast<std::int64_t>(counters.allocations_after_init));
   w.key("allocations_by_stage");
   w.begin_object();
   for (std::size_t s = 0; s < timing.stage_count(); ++s) {
     if (timing.allocations(s) > 0 && std::strcmp(timing.name(s), "frame") != 0) {
-      member_unsigned(timing.name(s), timing.allocations(s));
+      w.member_unsigned(timing.name(s), timing.allocations(s));
     }
   }
-  member_unsigned("progress_line", counters.progress_allocations);
-  w.key("outside_pipeline");
-  if (counters.allocations_outside_pipeline < 0) {
-    w.null();
-  } else {
-    w.integer(static_cast<std::int64_t>(counters.allocations_outside_pipeline));
-  }
+  w.member_unsigned("progress_line", counters.progress_allocations);
+  w.member_count_or_null("outside_pipeline",
+                         static_cast<std::int64_t>(counters.allocations_outside_pipeline));
   w.end_object();
   const PipelineStatistics& statistics = pipeline.statistics();
-  member_unsigned("verifications", pipeline.sampler().statistics().verifications);
-  member_unsigned("loops_verified", statistics.loops_verified);
-  member_unsigned("loops_to_map", statistics.loops);
-  member_unsigned("map_loops", pipeline.kept_loop_count());
+  w.member_unsigned("verifications", pipeline.sampler().statistics().verifications);
+  w.member_unsigned("loops_verified", statistics.loops_verified);
+  w.member_unsigned("loops_to_map", statistics.loops);
+  w.member_unsigned("map_loops", pipeline.kept_loop_count());
   if (evaluation.has_ground_truth) {
-    member_real("loop_precision", evaluation.loop_precision, 4);
-    member_real("loop_recall", evaluation.loop_recall, 4);
-    member_real("map_loop_precision", evaluation.map_loop_precision, 4);
-    member_real("ate_odometry_m", evaluation.ate_odometry_m, 3);
-    member_real("ate_corrected_m", evaluation.ate_corrected_m, 3);
-    member_real("online_ate_m", evaluation.online_ate_m, 3);
-    member_real("ate_odometry_unaligned_m", evaluation.ate_odometry_unaligned_m, 3);
-    member_real("ate_corrected_unaligned_m", evaluation.ate_corrected_unaligned_m, 3);
-    member_real("odometry_translation_error_pct", evaluation.odometry_translation_error_pct, 3);
-    member_real("odometry_rotation_error_deg_per_m", evaluation.odometry_rotation_error_deg_per_m,
-                5);
-    member_unsigned("frames_with_loop_partner", evaluation.frames_with_partner);
-    member_real("recall_at_precision_1", evaluation.recall_at_precision_1, 4);
-    member_real("auc", evaluation.auc, 4);
+    w.member_real("loop_precision", evaluation.loop_precision, 4);
+    w.member_real("loop_recall", evaluation.loop_recall, 4);
+    w.member_real("map_loop_precision", evaluation.map_loop_precision, 4);
+    w.member_real("ate_odometry_m", evaluation.ate_odometry_m, 3);
+    w.member_real("ate_corrected_m", evaluation.ate_corrected_m, 3);
+    w.member_real("online_ate_m", evaluation.online_ate_m, 3);
+    w.member_real("ate_odometry_unaligned_m", evaluation.ate_odometry_unaligned_m, 3);
+    w.member_real("ate_corrected_unaligned_m", evaluation.ate_corrected_unaligned_m, 3);
+    w.member_real("odometry_translation_error_pct", evaluation.odometry_translation_error_pct, 3);
+    w.member_real("odometry_rotation_error_deg_per_m", evaluation.odometry_rotation_error_deg_per_m,
+                  5);
+    w.member_unsigned("frames_with_loop_partner", evaluation.frames_with_partner);
+    w.member_real("recall_at_precision_1", evaluation.recall_at_precision_1, 4);
+    w.member_real("auc", evaluation.auc, 4);
   }
-  member_unsigned("hypotheses", pipeline.sampler().hypothesis_count());
-  member_real("travelled_m", n > 0 ? pipeline.travelled(static_cast<std::uint32_t>(n - 1)) : 0.0,
-              1);
-  member_unsigned("odometry_failures", statistics.odometry_failures);
-  member_unsigned("corrupt_frames", counters.decode_corrupt + counters.camera_corrupt);
+  w.member_unsigned("hypotheses", pipeline.sampler().hypothesis_count());
+  w.member_real("travelled_m", n > 0 ? pipeline.travelled(static_cast<std::uint32_t>(n - 1)) : 0.0,
+                1);
+  w.member_unsigned("odometry_failures", statistics.odometry_failures);
+  w.member_unsigned("corrupt_frames", counters.decode_corrupt + counters.camera_corrupt);
   w.key("camera");
   w.begin_object();
-  member_unsigned("frames", counters.camera_frames);
-  member_unsigned("dropped", counters.camera_dropped);
-  member_unsigned("corrupt", counters.camera_corrupt);
-  member_unsigned("timeouts", counters.camera_timeouts);
+  w.member_unsigned("frames", counters.camera_frames);
+  w.member_unsigned("dropped", counters.camera_dropped);
+  w.member_unsigned("corrupt", counters.camera_corrupt);
+  w.member_unsigned("timeouts", counters.camera_timeouts);
   w.end_object();
-  member_unsigned("constraints_overwritten", pipeline.sampler().constraints().overwritten_count());
-  member_unsigned("frame_store_overwritten", statistics.frame_store_overwritten);
+  w.member_unsigned("constraints_overwritten",
+                    pipeline.sampler().constraints().overwritten_count());
+  w.member_unsigned("frame_store_overwritten", statistics.frame_store_overwritten);
   const Pipeline::MemoryUse memory = pipeline.memory_use();
   w.key("memory_bytes");
   w.begin_object();
-  member_unsigned("images", memory.images);
-  member_unsigned("rectification", memory.rectification);
-  member_unsigned("frame_store", memory.frame_store);
-  member_unsigned("vocabulary", memory.vocabulary);
-  member_unsigned("database", memory.database);
-  member_unsigned("sampler", memory.sampler);
-  member_unsigned("trajectory_and_loops", memory.trajectory_and_loops);
-  member_unsigned("total", memory.total());
+  w.member_unsigned("images", memory.images);
+  w.member_unsigned("rectification", memory.rectification);
+  w.member_unsigned("frame_store", memory.frame_store);
+  w.member_unsigned("vocabulary", memory.vocabulary);
+  w.member_unsigned("database", memory.database);
+  w.member_unsigned("sampler", memory.sampler);
+  w.member_unsigned("trajectory_and_loops", memory.trajectory_and_loops);
+  w.member_unsigned("total", memory.total());
   w.end_object();
   w.key("rss_kb");
   w.begin_object();
-  member_unsigned("after_setup", counters.rss_after_setup_kb);
-  member_unsigned("after_loop", counters.rss_after_loop_kb);
-  member_unsigned("peak", counters.rss_peak_kb);
+  w.member_unsigned("after_setup", counters.rss_after_setup_kb);
+  w.member_unsigned("after_loop", counters.rss_after_loop_kb);
+  w.member_unsigned("peak", counters.rss_peak_kb);
   w.end_object();
-  member_real("map_solve_ms", counters.map_solve_ms, 3);
+  w.member_real("map_solve_ms", counters.map_solve_ms, 3);
   w.key("map_iterations");
   w.integer(counters.map_iterations);
   const StageTimingTable& latency = pipeline.map_latency();
-  member_real("map_update_latency_ms_p50", latency.quantile_us(0, 0.5) / 1000.0, 3);
-  member_real("map_update_latency_ms_p99", latency.quantile_us(0, 0.99) / 1000.0, 3);
-  member_real("map_update_latency_ms_max", static_cast<double>(latency.max_us(0)) / 1000.0, 3);
-  member_unsigned("map_updates_timed", latency.count(0));
+  w.member_real("map_update_latency_ms_p50", latency.quantile_us(0, 0.5) / 1000.0, 3);
+  w.member_real("map_update_latency_ms_p99", latency.quantile_us(0, 0.99) / 1000.0, 3);
+  w.member_real("map_update_latency_ms_max", static_cast<double>(latency.max_us(0)) / 1000.0, 3);
+  w.member_unsigned("map_updates_timed", latency.count(0));
   for (const auto& member : counters.extra) {
     w.key(member.first.c_str());
     w.raw(member.second.c_str());
   }
-  member_real("setup_s", counters.setup_seconds, 3);
-  member_real("wall_s", counters.wall_seconds, 3);
+  w.member_real("setup_s", counters.setup_seconds, 3);
+  w.member_real("wall_s", counters.wall_seconds, 3);
   // Counted last, so that it includes every number above.
-  member_unsigned("non_finite_numbers", w.non_finite_count());
+  w.member_unsigned("non_finite_numbers", w.non_finite_count());
   w.end_object();
   w.finish();
   LCV_RETURN_IF_ERROR(json.close());

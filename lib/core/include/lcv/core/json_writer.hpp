@@ -50,6 +50,30 @@ class JsonWriter {
   /// A value already in JSON (a number, true, false, null, an object...): written as given.
   void raw(const char* json) noexcept;
 
+  /// Members: key(name) and its value in one call (the reports' common case).
+  void member_string(const char* name, const std::string& text) noexcept {
+    key(name);
+    string(text);
+  }
+  void member_real(const char* name, double value, int decimals = 6) noexcept {
+    key(name);
+    real(value, decimals);
+  }
+  void member_unsigned(const char* name, std::uint64_t value) noexcept {
+    key(name);
+    unsigned_integer(value);
+  }
+  /// A count that may not have been measured: negative is null ("not counted"), never a 0 that
+  /// would read as none (e.g. allocations_after_init when the allocator could not count).
+  void member_count_or_null(const char* name, std::int64_t count) noexcept {
+    key(name);
+    if (count < 0) {
+      null();
+    } else {
+      integer(count);
+    }
+  }
+
   /// Finishes the document with a newline.
   void finish() noexcept { std::fputc('\n', out_); }
 
