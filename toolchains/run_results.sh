@@ -16,7 +16,7 @@ mkdir -p "$work" docs/results
 kitti=../shared/data/trajectories/KITTI_00_gt.txt
 routes=(campus)
 [ -f "$kitti" ] && routes+=(kitti00)
-settings=(1 2 3 4 5 6 7 8 9 10 11 12 13 newest exhaustive)
+mapfile -t settings < <("$eval_bin" --list-settings)  # the strategy table (strategy.hpp)
 ks=(1 2 5 10)
 
 run() {  # route setting k seed

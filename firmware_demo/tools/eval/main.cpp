@@ -2,7 +2,7 @@
 // does (section IV; MISSION.md "Evaluation protocol").
 //
 //   lcv_eval [--trajectory KITTI_POSES.txt] [--config FILE.yaml] [--frames N]
-//            [--pairs-per-frame K] [--setting 1..13|newest|exhaustive|default] [--seed N]
+//            [--pairs-per-frame K] [--setting SETTING] [--seed N]
 //            [--report FILE.json] [--out DIR] [--step-times FILE.csv] [--quiet]
 //
 // Without --trajectory the built-in campus route of --frames frames is driven. Without --setting
@@ -10,6 +10,11 @@
 // kDefaultSettingName) runs. The simulated verifier holds the last frame_store.capacity frames
 // (the demo's 4000) and the sampler gets the same horizon. Prints a summary table; --report
 // writes the JSON report (fields: docs/results.md); --out writes the curves as CSV and SVG plots.
+// SETTING is a name of the strategy table (lcv/guided_sampling/strategy.hpp; --list-settings).
+//
+// The run and every writer live in lib/evaluation (lcv/evaluation/evaluation_run.hpp); this tool
+// parses the command line, gives the run its clock and allocation counter, and commits each output
+// atomically (port/durable_file.hpp). A failed write names the file and exits 1.
 #include <sys/stat.h>
 #include <time.h>
 
@@ -26,6 +31,7 @@
 #include "lcv/core/parse_number.hpp"
 #include "lcv/evaluation/evaluation_run.hpp"
 #include "lcv/evaluation/svg_plot.hpp"
+#include "lcv/guided_sampling/strategy.hpp"
 #include "lcv/port/allocation_counter.hpp"
 #include "lcv/port/clock.hpp"
 #include "lcv/port/durable_file.hpp"
@@ -58,12 +64,15 @@ void usage() {
   std::fprintf(
       stderr,
       "usage: lcv_eval [--trajectory KITTI_POSES.txt] [--config FILE.yaml] [--frames N]\n"
-      "                [--pairs-per-frame K] [--setting 1..13|newest|exhaustive|default]\n"
+      "                [--pairs-per-frame K] [--setting SETTING]\n"
       "                [--seed N] [--report FILE.json] [--out DIR] [--map-solves N]\n"
       "                [--step-times FILE.csv] [--cpu-time] [--no-sampler-horizon]\n"
       "                [--digest FILE] [--digest-lines FILE] [--golden FILE]\n"
       "                [--quiet]\n"
-      "       lcv_eval --combine-pr OUT.svg NAME=pr_curve.csv ...   (one plot of many curves)\n");
+      "       lcv_eval --combine-pr OUT.svg NAME=pr_curve.csv ...   (one plot of many curves)\n"
+      "       lcv_eval --list-settings   (every strategy's name, one a line)\n"
+      "  SETTING: %s (lcv/guided_sampling/strategy.hpp)\n",
+      lcv::strategy_names_text());
 }
 
 bool parse_arguments(int argc, char** argv, Arguments* arguments) {
@@ -142,6 +151,11 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
       arguments->no_sampler_horizon = true;
     } else if (flag == "--quiet") {
       arguments->quiet = true;
+    } else if (flag == "--list-settings") {
+      for (const lcv::StrategyRow& row : lcv::kStrategies) {
+        std::printf("%s\n", row.name);
+      }
+      std::exit(0);
     } else if (flag == "--help" || flag == "-h") {
       usage();
       std::exit(0);

@@ -1,5 +1,7 @@
 #include "lcv/guided_sampling/sampler_config.hpp"
 
+#include <string>
+
 namespace lcv {
 
 Result<GuidedSamplerOptions> GuidedSamplerConfig::options() const {
@@ -15,9 +17,11 @@ Result<GuidedSamplerOptions> GuidedSamplerConfig::options() const {
 void declare_guided_sampler_config(ConfigSchema* schema, GuidedSamplerConfig* config) {
   GuidedSamplerOptions& o = config->values;
   const GuidedSamplerOptions d;
+  // The accepted names come from the strategy table (strategy.hpp).
   schema->add_string("guided_sampling.setting", &config->setting, kDefaultSettingName,
-                     "the paper's setting 1..13, 'newest' (newest-first), 'exhaustive' or "
-                     "'default' (the shipped default)");
+                     std::string("the sampling strategy: ") + strategy_names_text() +
+                         " (the shipped default, setting " + kDefaultSettingName + ")",
+                     strategy_names());
   schema->add_integer<std::size_t>("guided_sampling.pairs_per_frame", &o.pairs_per_frame,
                                    d.pairs_per_frame, 1, 1000, "K: verifications per frame");
   schema->add_integer<std::size_t>("guided_sampling.candidates_per_frame", &o.candidates_per_frame,

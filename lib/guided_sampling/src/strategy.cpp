@@ -1,111 +1,142 @@
 #include "lcv/guided_sampling/strategy.hpp"
 
-#include <cstdlib>
 #include <cstring>
 
 namespace lcv {
 
 namespace {
 
-struct ConstraintMix {
-  double uniform;
-  double neighbour;
-  double trajectory;
+// The accepted names in words, built once from the table: consecutive paper settings as a range
+// ("1..13"), the other names quoted, then "or 'default'".
+struct NamesText {
+  char text[256] = {};
 };
 
-// The paper's table, column "uniform : NS : TS", rows 1-5 (rows 6-9 and 10-13 reuse 2-5).
-constexpr ConstraintMix kMixes[5] = {
-    {1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}, {0.0, 0.5, 0.5}, {0.5, 0.25, 0.25}};
+NamesText build_names_text() noexcept {
+  NamesText names;
+  std::size_t used = 0;
+  const auto append = [&names, &used](const char* text) {
+    const std::size_t length = std::strlen(text);
+    const std::size_t room = sizeof(names.text) - 1 - used;
+    const std::size_t copied = length < room ? length : room;
+    std::memcpy(names.text + used, text, copied);
+    used += copied;
+    names.text[used] = '\0';
+  };
+  for (std::size_t r = 0; r < kStrategyCount; ++r) {
+    const StrategyRow& row = kStrategies[r];
+    append(r == 0 ? "" : ", ");
+    std::size_t last = r;
+    while (row.number > 0 && last + 1 < kStrategyCount &&
+           kStrategies[last + 1].number == kStrategies[last].number + 1) {
+      ++last;
+    }
+    if (last > r + 1) {  // three or more consecutive paper settings: "1..13"
+      append(row.name);
+      append("..");
+      append(kStrategies[last].name);
+      r = last;
+    } else {
+      append(row.number > 0 ? "" : "'");
+      append(row.name);
+      append(row.number > 0 ? "" : "'");
+    }
+  }
+  append(" or '");
+  append(kDefaultSettingAlias);
+  append("'");
+  return names;
+}
 
-constexpr const char* kNames[14] = {
-    "",
-    "setting 1 (uniform)",
-    "setting 2 (uniform hypotheses, NS)",
-    "setting 3 (uniform hypotheses, TS)",
-    "setting 4 (uniform hypotheses, NS+TS)",
-    "setting 5 (uniform hypotheses, uniform+NS+TS)",
-    "setting 6 (BF, NS)",
-    "setting 7 (BF, TS)",
-    "setting 8 (BF, NS+TS)",
-    "setting 9 (BF, uniform+NS+TS)",
-    "setting 10 (DF, NS)",
-    "setting 11 (DF, TS)",
-    "setting 12 (DF, NS+TS)",
-    "setting 13 (DF, uniform+NS+TS)",
-};
+const StrategyRow& row_of_scheme(SamplingScheme scheme) noexcept {
+  for (const StrategyRow& row : kStrategies) {
+    if (row.scheme == scheme) {
+      return row;
+    }
+  }
+  return kStrategies[0];  // unreachable: every baseline scheme has its row
+}
 
 }  // namespace
 
-Result<SamplingSetting> paper_setting(int number) noexcept {
-  if (number < 1 || number > 13) {
-    return Status::error(StatusCode::kOutOfRange, "sampling setting %d: the paper has 1 to 13",
-                         number);
+const StrategyRow* find_strategy(const char* name) noexcept {
+  if (name == nullptr) {
+    return nullptr;
   }
+  for (const StrategyRow& row : kStrategies) {
+    if (std::strcmp(name, row.name) == 0 ||
+        (row.alias != nullptr && std::strcmp(name, row.alias) == 0)) {
+      return &row;
+    }
+  }
+  return nullptr;
+}
+
+SamplingSetting strategy_setting(const StrategyRow& row) noexcept {
   SamplingSetting setting;
-  setting.scheme = SamplingScheme::kGuided;
-  setting.number = number;
-  int mix = 0;
-  if (number <= 5) {
-    mix = number - 1;
-  } else if (number <= 9) {
-    mix = number - 5;
-    setting.probabilities.breadth_first = 1.0;
-  } else {
-    mix = number - 9;
-    setting.probabilities.depth_first = 1.0;
-  }
-  setting.probabilities.neighbour = kMixes[mix].neighbour;
-  setting.probabilities.trajectory = kMixes[mix].trajectory;
+  setting.scheme = row.scheme;
+  setting.number = row.number;
+  setting.probabilities = row.probabilities;
   return setting;
+}
+
+std::vector<std::string> strategy_names() {
+  std::vector<std::string> names;
+  for (const StrategyRow& row : kStrategies) {
+    names.emplace_back(row.name);
+    if (row.alias != nullptr) {
+      names.emplace_back(row.alias);
+    }
+  }
+  names.emplace_back(kDefaultSettingAlias);
+  return names;
+}
+
+const char* strategy_names_text() noexcept {
+  static const NamesText kText = build_names_text();
+  return kText.text;
+}
+
+Result<SamplingSetting> paper_setting(int number) noexcept {
+  for (const StrategyRow& row : kStrategies) {
+    if (row.scheme == SamplingScheme::kGuided && row.number == number) {
+      return strategy_setting(row);
+    }
+  }
+  return Status::error(StatusCode::kOutOfRange, "sampling setting %d: the paper has 1 to 13",
+                       number);
 }
 
 SamplingSetting newest_first_setting() noexcept {
-  SamplingSetting setting;
-  setting.scheme = SamplingScheme::kNewestFirst;
-  return setting;
+  return strategy_setting(row_of_scheme(SamplingScheme::kNewestFirst));
 }
 
 SamplingSetting exhaustive_setting() noexcept {
-  SamplingSetting setting;
-  setting.scheme = SamplingScheme::kExhaustive;
-  return setting;
+  return strategy_setting(row_of_scheme(SamplingScheme::kExhaustive));
 }
 
 Result<SamplingSetting> parse_setting(const char* text) noexcept {
   if (text == nullptr) {
     return Status::error(StatusCode::kInvalidArgument, "sampling setting: missing value");
   }
-  if (std::strcmp(text, "newest") == 0 || std::strcmp(text, "newest-first") == 0) {
-    return newest_first_setting();
+  const StrategyRow* row =
+      find_strategy(std::strcmp(text, kDefaultSettingAlias) == 0 ? kDefaultSettingName : text);
+  if (row == nullptr) {
+    return Status::error(StatusCode::kInvalidArgument, "sampling setting '%s': expected %s", text,
+                         strategy_names_text());
   }
-  if (std::strcmp(text, "exhaustive") == 0) {
-    return exhaustive_setting();
-  }
-  if (std::strcmp(text, "default") == 0) {
-    return parse_setting(kDefaultSettingName);
-  }
-  char* end = nullptr;
-  const long number = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0') {
-    return Status::error(StatusCode::kInvalidArgument,
-                         "sampling setting '%s': expected 1..13, 'newest', 'exhaustive' or "
-                         "'default'",
-                         text);
-  }
-  return paper_setting(static_cast<int>(number));
+  return strategy_setting(*row);
 }
 
 const char* setting_name(const SamplingSetting& setting) noexcept {
-  switch (setting.scheme) {
-    case SamplingScheme::kNewestFirst:
-      return "newest-first";
-    case SamplingScheme::kExhaustive:
-      return "exhaustive";
-    case SamplingScheme::kGuided:
-      break;
+  if (setting.scheme != SamplingScheme::kGuided) {
+    return row_of_scheme(setting.scheme).label;
   }
-  if (setting.number >= 1 && setting.number <= 13) {
-    return kNames[setting.number];
+  for (const StrategyRow& row : kStrategies) {
+    if (row.scheme == SamplingScheme::kGuided && setting.number > 0 &&
+        row.number == setting.number) {
+      return row.label;
+    }
   }
   return "custom guided setting";
 }
