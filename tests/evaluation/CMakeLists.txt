@@ -1,5 +1,6 @@
 lcv_add_test(lcv_test_evaluation
   SOURCES
+    test_evaluation_run.cpp
     test_metrics.cpp
     test_route_and_simulator.cpp
   LIBRARIES lcv::evaluation)

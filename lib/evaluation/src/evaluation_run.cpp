@@ -691,8 +691,9 @@ Status write_evaluation_json(const EvaluationReport& report, std::FILE* out, con
   w.end_array();
   w.end_object();
   w.finish();
-  if (std::ferror(out) != 0) {
-    return Status::error(StatusCode::kIoError, "%s: writing the JSON report failed", path);
+  if (std::fflush(out) != 0 || std::ferror(out) != 0) {
+    return Status::error(StatusCode::kIoError, "%s: writing failed: %s", path,
+                         std::strerror(errno != 0 ? errno : EIO));
   }
   return Status();
 }
