@@ -76,3 +76,21 @@ TEST(JsonWriter, NonFiniteNumbersAreNullAndCounted) {
 }
 
 }  // namespace
+
+// The member helpers the demo's report.json and lcv_eval's report share.
+TEST(JsonWriter, MembersAndCountsThatWereNotMeasured) {
+  const std::string text = written([](lcv::JsonWriter& json) {
+    json.begin_object();
+    json.member_string("route", "a\"b");
+    json.member_real("metres", 12.345, 1);
+    json.member_unsigned("frames", 18446744073709551615ULL);
+    json.member_count_or_null("allocations_after_init", -1);
+    json.member_count_or_null("outside_pipeline", 0);
+    json.end_object();
+    json.finish();
+  });
+  EXPECT_EQ(
+      text,
+      "{\n  \"route\": \"a\\\"b\",\n  \"metres\": 12.3,\n  \"frames\": 18446744073709551615,\n"
+      "  \"allocations_after_init\": null,\n  \"outside_pipeline\": 0\n}\n");
+}

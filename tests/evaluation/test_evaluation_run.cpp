@@ -14,17 +14,17 @@
 
 namespace {
 
-// A short campus route (120 frames of 2 m on a 2 x 2 grid of 40 m blocks: it closes loops within
+// A short campus route (100 frames of 2 m on a 2 x 2 grid of 40 m blocks: it closes loops within
 // the first 100 m) with small capacities, so that one run takes a few milliseconds.
 constexpr const char* kSmallRun =
     "route:\n"
-    "  frames: 120\n"
+    "  frames: 100\n"
     "  metres_per_frame: 2.0\n"
     "  block_metres: 40.0\n"
     "  blocks_x: 2\n"
     "  blocks_y: 2\n"
     "guided_sampling:\n"
-    "  candidates_per_frame: 20\n"
+    "  candidates_per_frame: 12\n"
     "  constraint_capacity: 10000\n"
     "  verified_history: 10000\n"
     "  frame_capacity: 500\n"
@@ -65,7 +65,7 @@ TEST(StrategyTable, EveryRowIsAcceptedByTheConfigurationAndRuns) {
     ASSERT_TRUE(report.ok()) << report.status().message();
     EXPECT_EQ(report->setting, row.name);
     EXPECT_EQ(report->setting_label, row.label);
-    EXPECT_EQ(report->frames, 120U);
+    EXPECT_EQ(report->frames, 100U);
     EXPECT_GT(report->statistics.verifications, 0U);
     EXPECT_EQ(report->verifications.size(), report->statistics.verifications);
     // The rule weights are the row's: no TS draw without P_TS, no NS draw without P_NS.
@@ -129,7 +129,7 @@ TEST(EvaluationRun, DefaultRunsTheShippedDefaultAndHooksAreCalled) {
   lcv::EvaluationHooks hooks;
   hooks.progress = [&progress_calls](const lcv::EvaluationProgress& progress) {
     ++progress_calls;
-    EXPECT_EQ(progress.frames, 120U);
+    EXPECT_EQ(progress.frames, 100U);
   };
   // A counter that reads one more allocation at each call: two reads per step().
   hooks.allocations.count = [](void* context) { return ++*static_cast<std::uint64_t*>(context); };
@@ -142,7 +142,7 @@ TEST(EvaluationRun, DefaultRunsTheShippedDefaultAndHooksAreCalled) {
   EXPECT_TRUE(report->default_setting);
   EXPECT_EQ(report->setting, lcv::kDefaultSettingName);
   EXPECT_EQ(progress_calls, 20U);
-  EXPECT_EQ(report->allocations_after_init, 120);
+  EXPECT_EQ(report->allocations_after_init, 100);
   EXPECT_EQ(digest_lines, report->decision_lines);
   // Without a clock every time is 0.
   for (const std::uint64_t us : report->step_us) {
@@ -179,7 +179,7 @@ TEST(EvaluationRun, WritersProduceTheReportAndFailLoudly) {
     json += static_cast<char>(c);
   }
   std::fclose(file);
-  EXPECT_EQ(json.rfind("{\n  \"route\": \"campus\",\n  \"frames\": 120,\n", 0), 0U) << json;
+  EXPECT_EQ(json.rfind("{\n  \"route\": \"campus\",\n  \"frames\": 100,\n", 0), 0U) << json;
   EXPECT_NE(json.find("\n  \"setting\": \"7\",\n  \"default\": false,\n"), std::string::npos);
   EXPECT_NE(json.find("\"pr_curve\": [{\"threshold\": 8, "), std::string::npos);
   EXPECT_EQ(json.substr(json.size() - 4), "]\n}\n");
