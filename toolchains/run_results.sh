@@ -61,7 +61,7 @@ if [ -f "$kitti" ]; then
   echo "run_results: drift sensitivity done ($total runs)" >&2
 fi
 
-# Sensitivity to the simulator's realism switches (docs/simulator.md "Realism switches"), K = 5:
+# Sensitivity to the simulator's realism switches (docs/guided_sampling.md "Realism switches"), K = 5:
 # all on (the default, the runs above), each off alone, all off, and the former simulator (all
 # off and the assumed retrieval probability 0.6: tests/evaluation/former_simulator.yaml).
 realism_variants=(correlated_off view_off measured_off all_off former)
@@ -115,7 +115,7 @@ generated=$(mktemp)
   echo "mean ± standard deviation over the seeds. recall@P=1 is the recall at 100 % precision, AUC the"
   echo "area under the precision-recall curve (TH swept from 8). Exhaustive verifies every candidate"
   echo "(N_t = 50 per frame) whatever K. The simulator runs with its realism switches on (the"
-  echo "default; docs/simulator.md \"Realism switches\") and the frame-store horizon of 4000 frames."
+  echo "default; docs/guided_sampling.md \"Realism switches\") and the frame-store horizon of 4000 frames."
   for route in "${routes[@]}"; do
     echo
     if [ "$route" = kitti00 ]; then echo "## KITTI 00 (ground truth of ../shared/data/trajectories, 4541 frames, 3.7 km)"; else echo "## Built-in campus route (6000 frames, 1.3 km)"; fi
