@@ -42,8 +42,8 @@ frame_store:
   capacity: 4000               # frames whose features (and stereo points) are kept: 32 kB each
 
 guided_sampling:
-  # the paper's setting 7 (BF; TS only): on this drive the best loop recall and trajectory
-  # (docs/demo_results.md compares settings 7, 8, 12 and 13)
+  # the paper's setting 7 (BF; TS only), the library's default: the best worst case over routes
+  # and K (docs/results.md "Choosing the default"); docs/demo_comparison.md compares the others
   setting: "7"
   pairs_per_frame: 5           # K
   candidates_per_frame: 50     # N_t

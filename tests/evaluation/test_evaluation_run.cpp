@@ -165,7 +165,7 @@ TEST(EvaluationRun, DefaultRunsTheShippedDefaultAndHooksAreCalled) {
 
 TEST(EvaluationRun, WritersProduceTheReportAndFailLoudly) {
   lcv::EvaluationOptions options;
-  ASSERT_TRUE(small_run_options("7", &options).ok());
+  ASSERT_TRUE(small_run_options("8", &options).ok());  // not the default (7)
   options.map_solves = 1;
   const lcv::Result<lcv::EvaluationReport> report = small_run(options);
   ASSERT_TRUE(report.ok()) << report.status().message();
@@ -180,7 +180,7 @@ TEST(EvaluationRun, WritersProduceTheReportAndFailLoudly) {
   }
   std::fclose(file);
   EXPECT_EQ(json.rfind("{\n  \"route\": \"campus\",\n  \"frames\": 100,\n", 0), 0U) << json;
-  EXPECT_NE(json.find("\n  \"setting\": \"7\",\n  \"default\": false,\n"), std::string::npos);
+  EXPECT_NE(json.find("\n  \"setting\": \"8\",\n  \"default\": false,\n"), std::string::npos);
   EXPECT_NE(json.find("\"pr_curve\": [{\"threshold\": 8, "), std::string::npos);
   EXPECT_EQ(json.substr(json.size() - 4), "]\n}\n");
   // Every writer on a full device: the status names the file and says the write failed.
