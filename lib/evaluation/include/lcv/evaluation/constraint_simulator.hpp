@@ -28,17 +28,16 @@
 //   0 = every frame): once frame t has been driven (odometry() or candidates()), a pair with a
 //   frame at or below t - frame_store_capacity is unavailable. lcv_eval gives the sampler the
 //   same horizon (GuidedSamplerOptions::verifier_horizon), so the rule is exercised and reported.
-// - Realism (docs/guided_sampling.md "Realism switches"; each a switch, on by default, its parameters
-//   measured before any setting was compared): retrieval misses come in runs along a revisit
-//   (correlated_misses: a two-state Markov chain per pass with the same marginal detection
+// - Realism (docs/guided_sampling.md "Realism switches"; each a switch, on by default, its
+//   parameters measured before any setting was compared): retrieval misses come in runs along a
+//   revisit (correlated_misses: a two-state Markov chain per pass with the same marginal detection
 //   probability); true-pair verification fades with the viewing-direction difference of the two
-//   frames (view_direction: full below view_full_overlap_deg, none above view_no_overlap_deg,
-//   where a revisit verifies as a different place) and retrieval with it down to
-//   view_retrieval_floor (the rendered campus retrieves half of its opposite-direction revisits);
-//   different places draw their inliers from the percentiles measured on the shared real pairs
-//   (measured_false_inliers: rtabmap_samples with the pipeline's default verifier, instead of an
-//   exponential of mean false_inliers_mean). Off, each gives back the simulator as it was, draw for
-//   draw.
+//   frames (view_direction: full below view_full_overlap_deg, none above view_no_overlap_deg, where
+//   a revisit verifies as a different place) and retrieval with it down to view_retrieval_floor
+//   (the rendered campus retrieves half of its opposite-direction revisits); different places draw
+//   their inliers from the percentiles measured on the shared real pairs (measured_false_inliers:
+//   rtabmap_samples with the pipeline's default verifier, instead of an exponential of mean
+//   false_inliers_mean). Off, each gives back the simulator as it was, draw for draw.
 // The simulator knows the ground truth; nothing of it leaks to the sampler except through these
 // three channels. init() precomputes (allocates); per-frame calls do not allocate except
 // candidates(), which fills a caller-owned vector (reserve N_t to keep it allocation-free).
