@@ -148,15 +148,17 @@ generated=$(mktemp)
     for setting in "${settings[@]}"; do items+=("$setting=$work/$route-s$setting-k5-seed1/pr_curve.csv"); done
     "$eval_bin" --combine-pr "docs/results/pr_${route}_k5.svg" "${items[@]}"
     cp "$work/$route-s11-k5-seed1/trajectory.svg" "docs/results/trajectory_${route}_s11_k5.svg"
-    cp "$work/$route-s1-k5-seed1/hypothesis_samples.svg" "docs/results/hypothesis_samples_${route}_uniform.svg"
+    # Fig. P(b): uniform hypothesis choice (setting 3) against BF (setting 7); setting 1 draws
+    # constraints uniformly and never samples a hypothesis (its bars are all 0).
+    cp "$work/$route-s3-k5-seed1/hypothesis_samples.svg" "docs/results/hypothesis_samples_${route}_uniform.svg"
     cp "$work/$route-s7-k5-seed1/hypothesis_samples.svg" "docs/results/hypothesis_samples_${route}_bf.svg"
     cp "$work/$route-s13-k5-seed1/window_ratios.svg" "docs/results/window_ratios_${route}_s13.svg"
     cp "$work/$route-s3-k5-seed1/fig_t.svg" "docs/results/fig_t_${route}_s3.svg"
     echo
     echo "Plots (K = 5, seed 1): [precision-recall of every setting](results/pr_${route}_k5.svg),"
     echo "[trajectory with verified loops, setting 11](results/trajectory_${route}_s11_k5.svg),"
-    echo "(b) times sampled per hypothesis: [uniform](results/hypothesis_samples_${route}_uniform.svg) vs"
-    echo "[BF](results/hypothesis_samples_${route}_bf.svg), (c)/(d) [ratios per window, setting 13](results/window_ratios_${route}_s13.svg),"
+    echo "(b) times sampled per hypothesis: [uniform choice, setting 3](results/hypothesis_samples_${route}_uniform.svg) vs"
+    echo "[BF, setting 7](results/hypothesis_samples_${route}_bf.svg), (c)/(d) [ratios per window, setting 13](results/window_ratios_${route}_s13.svg),"
     echo "[Fig. T, TS vs uniform against hypothesis error](results/fig_t_${route}_s3.svg)."
     # The target at K = 5: the best guided setting (by mean recall@P=1) against the rest.
     best=1; best_value=0
