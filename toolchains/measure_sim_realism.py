@@ -52,8 +52,6 @@ prev = []  # list of (lo, hi, detected)
 trans = collections.Counter()
 first = collections.Counter()
 det_by_dir = collections.Counter(); tot_by_dir = collections.Counter()
-runs = {True: [], False: []}
-pass_state = {}
 for t in range(n):
     partners = [m for m in range(t) if trav[t]-trav[m] >= 100.0 and dist(t, m) < 10.0]
     passes = []
@@ -64,18 +62,18 @@ for t in range(n):
     for lo, hi in passes:
         detected = any(lo <= c <= hi for c in cand.get(t, ()))
         closest = min(range(lo, hi+1), key=lambda m: dist(t, m))
-        opposite = min(11, int(dyaw(t, closest) // 15))
-        tot_by_dir[opposite] += 1; det_by_dir[opposite] += detected
+        heading_bin = min(11, int(dyaw(t, closest) // 15))  # 15-degree bins
+        tot_by_dir[heading_bin] += 1; det_by_dir[heading_bin] += detected
         p = None
         for plo, phi, pdet in prev:
             if plo <= hi + 5 and lo <= phi + 5: p = pdet; break
-        if opposite < 2:
+        if heading_bin < 2:  # the chain along same-direction passes
             if p is None: first[detected] += 1
             else: trans[(p, detected)] += 1
         cur.append((lo, hi, detected))
     prev = cur
 for b in sorted(tot_by_dir): print('pass-frames at view diff %d-%d deg: %d, retrieved %.3f' % (b*15, b*15+15, tot_by_dir[b], det_by_dir[b]/tot_by_dir[b]))
-print('first frame of a pass detected: %d of %d' % (first[True], first[True]+first[False]))
+print('first frame of a same-direction pass detected: %d of %d' % (first[True], first[True]+first[False]))
 hh, hm, mh, mm = trans[(True,True)], trans[(True,False)], trans[(False,True)], trans[(False,False)]
 print('transitions: hit->hit %d hit->miss %d miss->hit %d miss->miss %d' % (hh, hm, mh, mm))
 if hh+hm and mh+mm:

@@ -217,8 +217,9 @@ generated=$(mktemp)
   for route in "${routes[@]}"; do for k in 2 5 10; do head_row="$head_row | $route K=$k"; rule="$rule|---"; done; done
   echo "$head_row | worst |"; echo "$rule|---|"
   best_worst=""; best_worst_value=-1
-  rows_text=""
-  for setting in 1 2 3 4 5 6 7 8 9 10 11 12 13 newest; do
+  choice_settings=(1 2 3 4 5 6 7 8 9 10 11 12 13 newest)
+  choice_cells=()  # per setting: " | ratio ... | worst", its row once the best is known
+  for setting in "${choice_settings[@]}"; do
     row=""; worst=10
     for route in "${routes[@]}"; do
       ex=$(mean auc "$work/$route-sexhaustive-k5-seed"*.json)
@@ -231,15 +232,14 @@ generated=$(mktemp)
     if [ "$setting" != newest ] && awk -v a="$worst" -v b="$best_worst_value" 'BEGIN {exit !(a > b)}'; then
       best_worst=$setting; best_worst_value=$worst
     fi
-    rows_text="$rows_text$setting$row | $worst |"$'\n'
+    choice_cells+=("$row | $worst |")
   done
-  while IFS= read -r line; do
-    [ -n "$line" ] || continue
-    setting=${line%% *}
+  for i in "${!choice_settings[@]}"; do
+    setting=${choice_settings[$i]}
     mark=""; [ "$setting" = "$default_setting" ] && mark=" *"
     [ "$setting" = "$best_worst" ] && mark="$mark **"
-    echo "| $setting$mark${line#"$setting"}"
-  done <<<"$rows_text"
+    echo "| $setting$mark${choice_cells[$i]}"
+  done
   echo
   echo "Best worst case: setting $best_worst ($best_worst_value of exhaustive's AUC); shipped default: $default_setting."
 

@@ -21,14 +21,9 @@ constexpr std::array<double, kFigureTBins + 1> kFigureTBounds = {0, 5, 10, 20, 5
 // The paper's minimum threshold: the curve starts at TH = 8 and the headline figures are at it.
 constexpr std::uint32_t kPaperThreshold = 8;
 
-double percentile(std::vector<std::uint64_t> values, double p) {
-  if (values.empty()) {
-    return 0.0;
-  }
-  std::sort(values.begin(), values.end());
-  const auto index =
-      static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size()))) - 1;
-  return static_cast<double>(values[std::min(index, values.size() - 1)]);
+// Nearest rank of microsecond counts (exact in a double), through metrics.hpp's.
+double percentile(const std::vector<std::uint64_t>& values, double p) {
+  return percentile_nearest_rank(std::vector<double>(values.begin(), values.end()), p);
 }
 
 double maximum(const std::vector<std::uint64_t>& values, std::size_t count) {
