@@ -88,7 +88,7 @@ TEST(StereoOdometryEuroc, RectifiedMatchesAreRowAlignedAndMotionIsSmooth) {
   RigidMotion previous_motion;
   bool have_previous_motion = false;
 #if defined(LCV_SHORT_SIMULATION)
-  const std::size_t frames = 48;  // sanitizer or emulated build: tests/odometry/CMakeLists.txt
+  const std::size_t frames = 24;  // sanitizer or emulated build: tests/odometry/CMakeLists.txt
 #else
   const std::size_t frames = left_names.size();
 #endif

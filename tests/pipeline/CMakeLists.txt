@@ -10,7 +10,7 @@ lcv_add_test(lcv_test_pipeline
 target_compile_definitions(lcv_test_pipeline PRIVATE
                            LCV_DEFAULT_VOCABULARY="${LCV_DEFAULT_VOCABULARY}")
 # Under the sanitizers (Debug, ~25x slower) and under qemu-aarch64 (~50x slower) the simulated
-# drive is cut to its first 60 frames: the same code paths (memory errors, the ARM build's
+# drive is cut to its first 30 frames: the same code paths (memory errors, the ARM build's
 # arithmetic); the loop and ATE assertions need the whole 700-frame drive and run in the host
 # Release build (the aarch64 demo still runs the simulated campus end to end under qemu:
 # FirmwareDemo.SimulatedCampus).
@@ -18,9 +18,9 @@ if(LCV_SANITIZE OR CMAKE_CROSSCOMPILING)
   target_compile_definitions(lcv_test_pipeline PRIVATE LCV_SHORT_SIMULATION=1)
 endif()
 # The longest tests start first (seconds under qemu-aarch64, one core; tests/CMakeLists.txt).
-lcv_test_costs(350 PipelineEuroc.SameFramesSameDecisions)
+lcv_test_costs(170 PipelineEuroc.SameFramesSameDecisions)
 lcv_test_costs(170 PipelineEuroc.RunsEndToEndWithKVerificationsAndNoAllocationsOutsideOrb)
-lcv_test_costs(110 PipelineSim.LoopsAreFoundVerifiedAndCorrectTheTrajectory)
+lcv_test_costs(100 PipelineSim.LoopsAreFoundVerifiedAndCorrectTheTrajectory)
 
 # lcv_bench_wcet: the worst-case timing benchmark (bench_wcet.cpp; adversarial inputs of
 # wcet_inputs.hpp). Built in every preset, the cross build included, so that the board runs the

@@ -81,7 +81,8 @@ std::uint64_t count_allocations(void* /*context*/) {
   return counts.allocations + counts.reallocations;
 }
 
-PipelineOptions euroc_options(const std::string& root, std::uint64_t* ticks) {
+PipelineOptions euroc_options(const std::string& root, std::uint64_t* ticks,
+                              double minimum_travel_m = 0.02) {
   PipelineOptions options;
   PipelineConfig& config = options.config;
   ConfigSchema schema;
@@ -97,7 +98,7 @@ PipelineOptions euroc_options(const std::string& root, std::uint64_t* ticks) {
   // A 5 s indoor excerpt (about 6 cm of planar travel, the camera moves mostly along its own
   // y axis): "trivial" pairs are those less than 2 cm of travel apart, so that
   // retrieval has earlier frames to propose and the sampler verifies K per frame.
-  config.sampler.values.minimum_travel_m = 0.02;
+  config.sampler.values.minimum_travel_m = minimum_travel_m;
   config.sampler.values.constraint_capacity = 20000;
   config.sampler.values.verified_history = 20000;
   config.sampler.values.frame_capacity = 1000;
@@ -208,16 +209,19 @@ TEST_F(PipelineEuroc, SameFramesSameDecisions) {
   std::vector<std::uint32_t> inliers[2];
   std::vector<double> x[2];
 #if defined(LCV_SHORT_SIMULATION)
-  // Under the sanitizers and qemu-aarch64 (two runs of all 95 frames took 350-600 s under qemu):
-  // the first 50 frames, verifications included.
-  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 50);
+  // Under the sanitizers and qemu-aarch64 (two runs of 50 frames took 350 s under qemu, most of it
+  // OpenCV's ORB in emulated fused multiply-adds): the first 24 frames, with pairs 5 mm of travel
+  // apart already non-trivial so that these frames verify too.
+  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 24);
+  const double minimum_travel_m = 0.005;
 #else
   const std::size_t frames = frames_.planar.size();
+  const double minimum_travel_m = 0.02;
 #endif
   for (int run = 0; run < 2; ++run) {
     std::uint64_t ticks = 0;
     Pipeline pipeline;
-    ASSERT_TRUE(pipeline.init(euroc_options(root_, &ticks)).ok());
+    ASSERT_TRUE(pipeline.init(euroc_options(root_, &ticks, minimum_travel_m)).ok());
     for (std::size_t f = 0; f < frames; ++f) {
       FrameResult result;
       ASSERT_TRUE(pipeline.process(planar_frame(frames_, f), &result).ok());

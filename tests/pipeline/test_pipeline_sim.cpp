@@ -38,7 +38,7 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   sim.route.metres_per_frame = 0.4;
 #if defined(LCV_SHORT_SIMULATION)
   constexpr bool kWholeDrive = false;  // sanitizer or emulated build: tests/pipeline/CMakeLists.txt
-  sim.route.frames = 60;
+  sim.route.frames = 30;
 #else
   constexpr bool kWholeDrive = true;
   sim.route.frames = 700;
@@ -131,7 +131,7 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
     }
   }
   if (!kWholeDrive) {
-    return;  // no revisit yet in the first 60 frames
+    return;  // no revisit yet in the first 30 frames
   }
   // K verifications on every frame once the first lap has given retrieval something to propose
   // (checked on every frame above; this says the drive got there).
