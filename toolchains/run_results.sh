@@ -3,7 +3,10 @@
 # newest-first and exhaustive, at K = 1, 2, 5, 10, on the built-in campus route and on KITTI 00,
 # over several seeds (mean and spread). Usage:
 #   toolchains/run_results.sh [SEEDS]        (default 3 seeds; builds the host preset first)
-# Takes a few minutes; every figure in docs/results.md comes from this one command.
+# Takes about 1.5 h on one core; every figure in docs/results.md comes from this one command.
+# LCV_RESULTS_KEEP=1 keeps the runs already in build/results (a run is redone only when its report
+# or its curves folder is missing, e.g. after deleting it): for a change that touches only the
+# figures or the tables, with the same lcv_eval decisions (the golden tests say so).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds=${1:-3}
@@ -11,8 +14,10 @@ cmake --preset host >/dev/null
 cmake --build --preset host --target lcv_eval >/dev/null
 eval_bin=build/host/bin/lcv_eval
 work=build/results
-rm -rf "$work"
+keep=${LCV_RESULTS_KEEP:-}
+[ -n "$keep" ] || rm -rf "$work"
 mkdir -p "$work" docs/results
+kept() { [ -n "$keep" ] && [ -f "$1" ]; }  # report file -> reuse the run?
 kitti=../shared/data/trajectories/KITTI_00_gt.txt
 routes=(campus)
 [ -f "$kitti" ] && routes+=(kitti00)
@@ -25,6 +30,7 @@ run() {  # route setting k seed
   local args=(--setting "$setting" --pairs-per-frame "$k" --seed "$seed" --quiet --map-solves 0
               --report "$work/$name.json" --out "$work/$name")
   if [ "$route" = kitti00 ]; then args+=(--trajectory "$kitti"); else args+=(--frames 6000); fi
+  kept "$work/$name.json" && [ -f "$work/$name/fig_t.csv" ] && return
   "$eval_bin" "${args[@]}" >/dev/null
 }
 
@@ -51,6 +57,7 @@ if [ -f "$kitti" ]; then
     printf 'simulator:\n  odometry_heading_bias_per_metre: %s\n' "$bias" >"$work/bias-$bias.yaml"
     for seed in $(seq 1 "$seeds"); do
       for setting in "${drift_settings[@]}"; do
+        kept "$work/drift-$bias-s$setting-seed$seed.json" && { total=$((total + 1)); continue; }
         "$eval_bin" --trajectory "$kitti" --config "$work/bias-$bias.yaml" --setting "$setting" \
           --pairs-per-frame 5 --seed "$seed" --quiet --map-solves 0 \
           --report "$work/drift-$bias-s$setting-seed$seed.json" >/dev/null
@@ -84,7 +91,7 @@ for variant in "${realism_variants[@]}"; do
               --seed "$seed" --quiet --map-solves 0
               --report "$work/realism-$variant-$route-s$setting-seed$seed.json")
         if [ "$route" = kitti00 ]; then args+=(--trajectory "$kitti"); else args+=(--frames 6000); fi
-        "$eval_bin" "${args[@]}" >/dev/null
+        kept "$work/realism-$variant-$route-s$setting-seed$seed.json" || "$eval_bin" "${args[@]}" >/dev/null
         total=$((total + 1))
       done
     done
@@ -152,14 +159,31 @@ generated=$(mktemp)
     # constraints uniformly and never samples a hypothesis (its bars are all 0).
     cp "$work/$route-s3-k5-seed1/hypothesis_samples.svg" "docs/results/hypothesis_samples_${route}_uniform.svg"
     cp "$work/$route-s7-k5-seed1/hypothesis_samples.svg" "docs/results/hypothesis_samples_${route}_bf.svg"
-    cp "$work/$route-s13-k5-seed1/window_ratios.svg" "docs/results/window_ratios_${route}_s13.svg"
-    cp "$work/$route-s3-k5-seed1/fig_t.svg" "docs/results/fig_t_${route}_s3.svg"
+    # Fig. P(c)/(d) per rule (uniform, NS, TS) and window, for two settings that mix the rules.
+    for setting in 8 13; do
+      cp "$work/$route-s$setting-k5-seed1/window_matched.svg" "docs/results/window_matched_${route}_s$setting.svg"
+      cp "$work/$route-s$setting-k5-seed1/window_correct.svg" "docs/results/window_correct_${route}_s$setting.svg"
+    done
+    # Fig. T(a): TS-guided success by the guiding hypothesis' trajectory error, for the three
+    # hypothesis rules with TS alone (settings 3, 7, 11), against setting 1's success ratio
+    # (uniform sampling only); Fig. T(b): every setting's success ratio.
+    "$eval_bin" --combine-fig-t "docs/results/fig_t_${route}.svg" \
+      "setting 1 (uniform)=$work/$route-s1-k5-seed1/fig_t.csv" \
+      "setting 3 (uniform hyp., TS)=$work/$route-s3-k5-seed1/fig_t.csv" \
+      "setting 7 (BF, TS)=$work/$route-s7-k5-seed1/fig_t.csv" \
+      "setting 11 (DF, TS)=$work/$route-s11-k5-seed1/fig_t.csv"
+    items=()
+    for setting in 1 2 3 4 5 6 7 8 9 10 11 12 13; do items+=("$setting=$work/$route-s$setting-k5-seed1/fig_t.csv"); done
+    "$eval_bin" --combine-fig-tb "docs/results/fig_tb_${route}.svg" "${items[@]}"
     echo
     echo "Plots (K = 5, seed 1): [precision-recall of every setting](results/pr_${route}_k5.svg),"
     echo "[trajectory with verified loops, setting 11](results/trajectory_${route}_s11_k5.svg),"
     echo "(b) times sampled per hypothesis: [uniform choice, setting 3](results/hypothesis_samples_${route}_uniform.svg) vs"
-    echo "[BF, setting 7](results/hypothesis_samples_${route}_bf.svg), (c)/(d) [ratios per window, setting 13](results/window_ratios_${route}_s13.svg),"
-    echo "[Fig. T, TS vs uniform against hypothesis error](results/fig_t_${route}_s3.svg)."
+    echo "[BF, setting 7](results/hypothesis_samples_${route}_bf.svg); per rule and window of W frames, (c) matched / verified"
+    echo "and (d) matched and correct / verified: setting 8 [(c)](results/window_matched_${route}_s8.svg) [(d)](results/window_correct_${route}_s8.svg),"
+    echo "setting 13 [(c)](results/window_matched_${route}_s13.svg) [(d)](results/window_correct_${route}_s13.svg);"
+    echo "[Fig. T(a), TS-guided success against the hypothesis' trajectory error, settings 3, 7, 11 vs setting 1](results/fig_t_${route}.svg),"
+    echo "[Fig. T(b), success ratio of every setting](results/fig_tb_${route}.svg)."
     # The issue's target at K = 5: the best guided setting (by mean recall@P=1) against the rest.
     best=1; best_value=0
     for setting in 1 2 3 4 5 6 7 8 9 10 11 12 13; do

@@ -7,6 +7,7 @@ lcv_add_module(evaluation
     src/constraint_simulator.cpp
     src/evaluation_run.cpp
     src/metrics.cpp
+    src/paper_figures.cpp
     src/route.cpp
     src/svg_plot.cpp
   PUBLIC_DEPENDS

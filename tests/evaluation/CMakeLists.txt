@@ -2,6 +2,7 @@ lcv_add_test(lcv_test_evaluation
   SOURCES
     test_evaluation_run.cpp
     test_metrics.cpp
+    test_paper_figures.cpp
     test_route_and_simulator.cpp
   LIBRARIES lcv::evaluation)
 

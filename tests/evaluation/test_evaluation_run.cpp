@@ -192,7 +192,7 @@ TEST(EvaluationRun, WritersProduceTheReportAndFailLoudly) {
     failures.emplace_back(path, output.write(*report, full, path.c_str()));
     std::fclose(full);
   }
-  EXPECT_EQ(failures.size(), 9U);
+  EXPECT_EQ(failures.size(), 10U);
   for (const auto& failure : failures) {
     ASSERT_FALSE(failure.second.ok()) << failure.first;
     const std::string message = failure.second.message();

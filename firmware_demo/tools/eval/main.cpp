@@ -30,6 +30,7 @@
 #include "lcv/core/config.hpp"
 #include "lcv/core/parse_number.hpp"
 #include "lcv/evaluation/evaluation_run.hpp"
+#include "lcv/evaluation/paper_figures.hpp"
 #include "lcv/evaluation/svg_plot.hpp"
 #include "lcv/guided_sampling/strategy.hpp"
 #include "lcv/port/allocation_counter.hpp"
@@ -52,7 +53,8 @@ struct Arguments {
   std::string setting;
   long long seed = -1;
   long map_solves = 20;              // main-map solves spread over the run (the last one after it)
-  std::vector<std::string> combine;  // --combine-pr OUT.svg NAME=CSV ...
+  std::string combine_mode;          // --combine-pr, --combine-fig-t or --combine-fig-tb
+  std::vector<std::string> combine;  // OUT.svg NAME=CSV ...
   bool quiet = false;
   bool cpu_time = false;  // --cpu-time: time the steps in thread CPU time (no preemption)
   // --no-sampler-horizon: the simulated frame store keeps its horizon but the sampler is not told
@@ -70,6 +72,10 @@ void usage() {
       "                [--digest FILE] [--digest-lines FILE] [--golden FILE]\n"
       "                [--quiet]\n"
       "       lcv_eval --combine-pr OUT.svg NAME=pr_curve.csv ...   (one plot of many curves)\n"
+      "       lcv_eval --combine-fig-t OUT.svg UNIFORM=fig_t.csv NAME=fig_t.csv ...\n"
+      "                (Fig. T(a): TS runs against a setting-1 run; "
+      "lcv/evaluation/paper_figures.hpp)\n"
+      "       lcv_eval --combine-fig-tb OUT.svg NAME=fig_t.csv ...   (Fig. T(b): one point a run)\n"
       "       lcv_eval --list-settings   (every strategy's name, one a line)\n"
       "  SETTING: %s (lcv/guided_sampling/strategy.hpp)\n",
       lcv::strategy_names_text());
@@ -117,12 +123,15 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
        : flag == "--digest-lines" ? arguments->digest_lines
        : flag == "--golden"       ? arguments->golden
                                   : arguments->step_times) = text;
-    } else if (flag == "--combine-pr") {
+    } else if (flag == "--combine-pr" || flag == "--combine-fig-t" || flag == "--combine-fig-tb") {
+      arguments->combine_mode = flag;
       for (++i; i < argc; ++i) {
         arguments->combine.emplace_back(argv[i]);
       }
-      if (arguments->combine.size() < 2) {
-        std::fprintf(stderr, "lcv_eval: --combine-pr needs OUT.svg and at least one NAME=CSV\n");
+      const std::size_t needed = flag == "--combine-fig-t" ? 3 : 2;
+      if (arguments->combine.size() < needed) {
+        std::fprintf(stderr, "lcv_eval: %s needs OUT.svg and at least %zu NAME=CSV\n", flag.c_str(),
+                     needed - 1);
         return false;
       }
     } else if (flag == "--map-solves") {
@@ -197,6 +206,46 @@ bool make_directory(const std::string& path) {
   return false;
 }
 
+// Writes `plot` to `path` atomically (a failure keeps the old plot).
+int write_plot(const lcv::SvgPlot& plot, const std::string& path, int width, int height) {
+  lcv::port::OutputFile file(path);
+  if (file.get() != nullptr) {
+    const std::string svg = plot.render(width, height);
+    std::fwrite(svg.data(), 1, svg.size(), file.get());
+  }
+  const lcv::Status written = file.commit();
+  if (!written.ok()) {
+    std::fprintf(stderr, "lcv_eval: %s\n", written.message());
+    return 1;
+  }
+  return 0;
+}
+
+// --combine-fig-t / --combine-fig-tb: items[0] the plot, then NAME=fig_t.csv (for Fig. T(a) the
+// first one is the uniform baseline).
+int combine_figure_t(const std::string& mode, const std::vector<std::string>& items) {
+  std::vector<lcv::NamedFigureT> runs;
+  for (std::size_t i = 1; i < items.size(); ++i) {
+    const std::size_t equals = items[i].find('=');
+    if (equals == std::string::npos) {
+      std::fprintf(stderr, "lcv_eval: %s: '%s' is not NAME=CSV\n", mode.c_str(), items[i].c_str());
+      return 2;
+    }
+    lcv::NamedFigureT run;
+    run.name = items[i].substr(0, equals);
+    if (!report_status(lcv::read_figure_t_csv(items[i].substr(equals + 1), &run.rows))) {
+      return 1;
+    }
+    runs.push_back(std::move(run));
+  }
+  if (mode == "--combine-fig-tb") {
+    return write_plot(lcv::figure_tb_plot(runs, "setting"), items[0], 720, 540);
+  }
+  const lcv::NamedFigureT baseline = runs.front();
+  runs.erase(runs.begin());
+  return write_plot(lcv::figure_t_plot(baseline, runs, 20), items[0], 720, 540);
+}
+
 // --combine-pr: reads pr_curve.csv files (threshold,precision,recall,...) into one plot.
 int combine_precision_recall(const std::vector<std::string>& items) {
   static const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
@@ -239,17 +288,7 @@ int combine_precision_recall(const std::vector<std::string>& items) {
     plot.add_line(name, recall, precision, kColours[(i - 1) % 15], 1.6);
   }
   plot.set_range(0, 1, 0, 1.02);
-  lcv::port::OutputFile file(items[0]);  // atomically: a failure keeps the old plot
-  if (file.get() != nullptr) {
-    const std::string svg = plot.render(900, 600);
-    std::fwrite(svg.data(), 1, svg.size(), file.get());
-  }
-  const lcv::Status written = file.commit();
-  if (!written.ok()) {
-    std::fprintf(stderr, "lcv_eval: %s\n", written.message());
-    return 1;
-  }
-  return 0;
+  return write_plot(plot, items[0], 900, 600);
 }
 
 // Compares the digest text with a golden file, ignoring the golden's '#' comment lines; prints the
@@ -386,7 +425,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!arguments.combine.empty()) {
-    return combine_precision_recall(arguments.combine);
+    return arguments.combine_mode == "--combine-pr"
+               ? combine_precision_recall(arguments.combine)
+               : combine_figure_t(arguments.combine_mode, arguments.combine);
   }
   if (!outputs_writable(arguments)) {
     return 1;

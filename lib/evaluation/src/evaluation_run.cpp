@@ -176,34 +176,76 @@ Status write_hypothesis_samples_svg(const EvaluationReport& report, std::FILE* o
 }
 
 // (c) matched / verified and (d) correct / verified of window w.
-double window_ratio(const std::vector<double>& numerator, const EvaluationReport& report,
+double window_ratio(const std::vector<double>& numerator, const std::vector<double>& verified,
                     std::size_t w) {
-  return report.window_verified[w] > 0 ? numerator[w] / report.window_verified[w] : 0;
+  return verified[w] > 0 ? numerator[w] / verified[w] : 0;
 }
 
 Status write_window_ratios_csv(const EvaluationReport& report, std::FILE* out, const char* path) {
   CheckedOutput csv(out, path);
-  csv.print("window_start_frame,verified,matched_ratio,correct_ratio\n");
+  csv.print("window_start_frame,verified,matched_ratio,correct_ratio");
+  for (std::size_t r = 0; r < kWindowRules; ++r) {
+    const char* name = window_rule_name(r);
+    csv.print(",%s_verified,%s_matched_ratio,%s_correct_ratio", name, name, name);
+  }
+  csv.print("\n");
   for (std::size_t w = 0; w < report.window_verified.size(); ++w) {
-    csv.print("%zu,%.0f,%.6f,%.6f\n", w * report.window_frames, report.window_verified[w],
-              window_ratio(report.window_matched, report, w),
-              window_ratio(report.window_correct, report, w));
+    csv.print("%zu,%.0f,%.6f,%.6f", w * report.window_frames, report.window_verified[w],
+              window_ratio(report.window_matched, report.window_verified, w),
+              window_ratio(report.window_correct, report.window_verified, w));
+    for (std::size_t r = 0; r < kWindowRules; ++r) {
+      const std::vector<double>& verified = report.rule_window_verified[r];
+      csv.print(",%.0f,%.6f,%.6f", verified[w],
+                window_ratio(report.rule_window_matched[r], verified, w),
+                window_ratio(report.rule_window_correct[r], verified, w));
+    }
+    csv.print("\n");
   }
   return csv.status();
 }
 
-Status write_window_ratios_svg(const EvaluationReport& report, std::FILE* out, const char* path) {
-  std::vector<double> wx, wc, wd;
-  for (std::size_t w = 0; w < report.window_verified.size(); ++w) {
-    wx.push_back(static_cast<double>(w * report.window_frames));
-    wc.push_back(window_ratio(report.window_matched, report, w));
-    wd.push_back(window_ratio(report.window_correct, report, w));
+// Fig. P(c) (correct_only false) or (d): one line per rule that chose at least
+// kWindowMinimumDraws pairs of a window (its ratio is plotted at the windows where it did), and
+// every draw together.
+constexpr double kWindowMinimumDraws = 5;
+
+Status write_window_svg(const EvaluationReport& report, bool correct_only, std::FILE* out,
+                        const char* path) {
+  static const char* const kRuleColours[kWindowRules] = {"#7f7f7f", "#ff7f0e", "#d62728"};
+  SvgPlot plot(correct_only ? "(d) matched and correct / verified, per rule and window"
+                            : "(c) matched / verified, per rule and window",
+               "window start frame (W = " + std::to_string(report.window_frames) + " frames)",
+               "ratio");
+  auto add = [&](const std::string& name, const std::vector<double>& verified,
+                 const std::vector<double>& numerator, const char* colour, double width) {
+    std::vector<double> wx, wy;
+    for (std::size_t w = 0; w < verified.size(); ++w) {
+      if (verified[w] >= kWindowMinimumDraws) {
+        wx.push_back(static_cast<double>(w * report.window_frames));
+        wy.push_back(numerator[w] / verified[w]);
+      }
+    }
+    if (!wx.empty()) {
+      plot.add_line(name, wx, wy, colour, width);
+    }
+  };
+  for (std::size_t r = 0; r < kWindowRules; ++r) {
+    add(window_rule_name(r), report.rule_window_verified[r],
+        correct_only ? report.rule_window_correct[r] : report.rule_window_matched[r],
+        kRuleColours[r], 2.0);
   }
-  SvgPlot plot("(c) matched / verified and (d) correct / verified per window", "frame", "ratio");
-  plot.add_line("(c) matched", wx, wc, "#1f77b4", 2.0);
-  plot.add_line("(d) matched and correct", wx, wd, "#2ca02c", 2.0);
+  add("all draws", report.window_verified,
+      correct_only ? report.window_correct : report.window_matched, "#1f77b4", 1.2);
   plot.set_range(0, static_cast<double>(report.frames), 0, 1.0);
   return write_svg(plot, 720, 540, out, path);
+}
+
+Status write_window_matched_svg(const EvaluationReport& report, std::FILE* out, const char* path) {
+  return write_window_svg(report, false, out, path);
+}
+
+Status write_window_correct_svg(const EvaluationReport& report, std::FILE* out, const char* path) {
+  return write_window_svg(report, true, out, path);
 }
 
 double uniform_ratio(const EvaluationReport& report) {
@@ -218,11 +260,12 @@ Status write_figure_t_csv(const EvaluationReport& report, std::FILE* out, const 
   CheckedOutput csv(out, path);
   csv.print(
       "hypothesis_error_min_m,hypothesis_error_max_m,ts_draws,ts_success_ratio,"
-      "uniform_success_ratio\n");
+      "uniform_success_ratio,all_success_ratio\n");
+  const double all = report.all_draws > 0 ? report.all_success / report.all_draws : 0.0;
   for (std::size_t b = 0; b < kFigureTBins; ++b) {
-    csv.print("%.0f,%.0f,%.0f,%.6f,%.6f\n", report.figure_t_bounds[b],
+    csv.print("%.0f,%.0f,%.0f,%.6f,%.6f,%.6f\n", report.figure_t_bounds[b],
               b + 1 < kFigureTBins ? report.figure_t_bounds[b + 1] : -1.0, report.figure_t_draws[b],
-              figure_t_ratio(report, b), uniform_ratio(report));
+              figure_t_ratio(report, b), uniform_ratio(report), all);
   }
   return csv.status();
 }
@@ -241,10 +284,10 @@ Status write_figure_t_svg(const EvaluationReport& report, std::FILE* out, const 
       uy.push_back(uniform_ratio(report));
     }
   }
-  SvgPlot plot("Fig. T: success ratio, TS-guided vs uniform", "hypothesis error (m)",
-               "success ratio");
+  SvgPlot plot("Fig. T: success ratio, TS-guided vs this run's uniform draws",
+               "hypothesis trajectory error (m; the open last bin at 300)", "success ratio");
   plot.add_line("TS guided", tx, ty, "#d62728", 2.0);
-  plot.add_line("uniform", ux, uy, "#7f7f7f", 1.5);
+  plot.add_line("uniform draws", ux, uy, "#7f7f7f", 1.5);
   return write_svg(plot, 720, 540, out, path);
 }
 
@@ -260,6 +303,27 @@ void field(std::string* text, const char* format, ...) {
   va_end(arguments);
   *text += line;
   *text += '\n';
+}
+
+// EvaluationVerification::hypothesis_error_m of the hypothesis in `slot` (built, its frames
+// driven: their odometry is in report.odometry).
+double hypothesis_trajectory_error(const HypothesisPool& pool, std::uint32_t slot,
+                                   const Route& route, const EvaluationReport& report) {
+  const Hypothesis& h = pool.at(slot);
+  const SE2& odometry_m = report.odometry[h.match];
+  const Eigen::Vector2d origin = pool.map_position(slot, h.match, odometry_m.translation());
+  const Eigen::Rotation2Dd to_odometry_m(-odometry_m.angle());
+  const SE2 truth_m_inverse = route.poses[h.match].inverse();
+  double sum = 0.0;
+  const std::size_t nodes = pool.cycle_nodes();
+  for (std::size_t k = 0; k < nodes; ++k) {
+    const std::uint32_t n = pool.node_frame(h.query, h.match, k);
+    const Eigen::Vector2d reconstructed =
+        to_odometry_m * (pool.map_position(slot, n, report.odometry[n].translation()) - origin);
+    const Eigen::Vector2d truth = truth_m_inverse.compose(route.poses[n]).translation();
+    sum += (reconstructed - truth).squaredNorm();
+  }
+  return nodes > 0 ? std::sqrt(sum / static_cast<double>(nodes)) : 0.0;
 }
 
 // Fills the figures computed after the run from the verifications.
@@ -292,13 +356,26 @@ void evaluate(EvaluationReport* report) {
   report->window_verified.assign(windows, 0);
   report->window_matched.assign(windows, 0);
   report->window_correct.assign(windows, 0);
+  for (std::size_t r = 0; r < kWindowRules; ++r) {
+    report->rule_window_verified[r].assign(windows, 0);
+    report->rule_window_matched[r].assign(windows, 0);
+    report->rule_window_correct[r].assign(windows, 0);
+  }
   for (const EvaluationVerification& v : report->verifications) {
     const std::size_t w = v.step_frame / report->window_frames;
+    const std::size_t r = window_rule_index(v.rule);
+    const bool matched = v.pair.inliers >= report->inlier_threshold;
+    const double correct = matched && v.pair.correct ? 1 : 0;
     report->window_verified[w] += 1;
-    if (v.pair.inliers >= report->inlier_threshold) {
-      report->window_matched[w] += 1;
-      report->window_correct[w] += v.pair.correct ? 1 : 0;
+    report->window_matched[w] += matched ? 1 : 0;
+    report->window_correct[w] += correct;
+    if (r < kWindowRules) {
+      report->rule_window_verified[r][w] += 1;
+      report->rule_window_matched[r][w] += matched ? 1 : 0;
+      report->rule_window_correct[r][w] += correct;
     }
+    report->all_draws += 1;
+    report->all_success += correct;
   }
   // Fig. T: success (a correct loop verified) of TS-guided draws by the guiding hypothesis'
   // error, against uniform draws.
@@ -321,6 +398,27 @@ void evaluate(EvaluationReport* report) {
 }
 
 }  // namespace
+
+std::size_t window_rule_index(DrawRule rule) noexcept {
+  switch (rule) {
+    case DrawRule::kUniform:
+    case DrawRule::kFallbackUniform:
+      return 0;
+    case DrawRule::kNeighbour:
+      return 1;
+    case DrawRule::kTrajectory:
+      return 2;
+    case DrawRule::kNewestFirst:
+    case DrawRule::kExhaustive:
+      break;
+  }
+  return kWindowRules;
+}
+
+const char* window_rule_name(std::size_t index) noexcept {
+  static const char* const kNames[kWindowRules] = {"uniform", "NS", "TS"};
+  return index < kWindowRules ? kNames[index] : "other";
+}
 
 void EvaluationOptions::set_seed(std::uint64_t seed) noexcept {
   sampler.values.seed = seed;
@@ -484,7 +582,9 @@ Result<EvaluationReport> run_evaluation(const Route& route, const EvaluationOpti
       }
       if (record.hypothesis != VerificationRecord::kNoHypothesis) {
         const Hypothesis& h = sampler.hypotheses().at(record.hypothesis);
-        v.hypothesis_error_m = simulator.true_distance(h.query, h.match);
+        v.hypothesis_error_m =
+            hypothesis_trajectory_error(sampler.hypotheses(), record.hypothesis, route, report);
+        v.hypothesis_true_loop = simulator.is_loop(h.query, h.match);
       }
       report.verifications.push_back(v);
     }
@@ -816,7 +916,8 @@ const std::vector<EvaluationFile>& evaluation_files() {
       {"hypothesis_samples.csv", write_hypothesis_samples_csv},
       {"hypothesis_samples.svg", write_hypothesis_samples_svg},
       {"window_ratios.csv", write_window_ratios_csv},
-      {"window_ratios.svg", write_window_ratios_svg},
+      {"window_matched.svg", write_window_matched_svg},
+      {"window_correct.svg", write_window_correct_svg},
       {"fig_t.csv", write_figure_t_csv},
       {"fig_t.svg", write_figure_t_svg},
   };

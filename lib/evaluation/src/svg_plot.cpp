@@ -113,7 +113,14 @@ std::string SvgPlot::render(int width, int height) const {
       y_max = y_min + 1.0;
     }
   }
-  const double left = 70, right = 170, top = 40, bottom = 55;
+  // The legend sits right of the plot: as wide as its longest name (about 7 px a character at
+  // font size 12), so that no name is clipped.
+  std::size_t longest = 0;
+  for (const Series& s : series_) {
+    longest = std::max(longest, s.name.size());
+  }
+  const double left = 70, top = 40, bottom = 55;
+  const double right = std::max(170.0, 44.0 + 7.0 * static_cast<double>(longest));
   double plot_width = width - left - right;
   double plot_height = height - top - bottom;
   double x_scale = plot_width / (x_max - x_min);

@@ -112,11 +112,27 @@ struct EvaluationVerification {
   std::uint32_t step_frame = 0;
   VerifiedPair pair;
   DrawRule rule = DrawRule::kUniform;
-  double hypothesis_error_m = -1.0;  ///< |truth(i) - truth(j)| of the guiding hypothesis' loop
+  /// The guiding hypothesis' trajectory error (Fig. T's x-axis; -1 without a hypothesis): RMS over
+  /// its cycle nodes n of |p_h(n) - t(n)|, the hypothesis' reconstructed position against the
+  /// ground truth, both expressed in the frame of the loop's match node m (its position and
+  /// heading: odometry for p_h, truth for t), so that the drift accumulated before m is left out
+  /// and a correct loop scores the odometry error left in its corrected cycle.
+  double hypothesis_error_m = -1.0;
+  /// The guiding hypothesis' loop is a true loop (meaningful when hypothesis_error_m >= 0).
+  bool hypothesis_true_loop = false;
 };
 
 /// Fig. T's bins of the guiding hypothesis' error (m): [bound b, bound b + 1).
 inline constexpr std::size_t kFigureTBins = 7;
+
+/// Fig. P(c)/(d)'s draw rules: uniform (fallback draws of TS/NS included: their pair is drawn
+/// uniformly), NS, TS.
+inline constexpr std::size_t kWindowRules = 3;
+/// Index of a draw rule in the per-rule window arrays, or kWindowRules for newest-first and
+/// exhaustive (not a rule of the paper's mix).
+[[nodiscard]] std::size_t window_rule_index(DrawRule rule) noexcept;
+/// "uniform", "NS", "TS".
+[[nodiscard]] const char* window_rule_name(std::size_t index) noexcept;
 
 /// Every figure lcv_eval prints or writes.
 struct EvaluationReport {
@@ -175,6 +191,11 @@ struct EvaluationReport {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> hypothesis_samples;  ///< created, sampled
   std::uint32_t window_frames = 1;  ///< (c), (d): frames per window
   std::vector<double> window_verified, window_matched, window_correct;
+  /// The same per rule (window_rule_index): (c) matched / verified and (d) matched and correct /
+  /// verified of the pairs that rule chose.
+  std::array<std::vector<double>, kWindowRules> rule_window_verified, rule_window_matched,
+      rule_window_correct;
+  double all_draws = 0.0, all_success = 0.0;  ///< every verification, for Fig. T(b)
   std::array<double, kFigureTBins + 1> figure_t_bounds{};
   std::array<double, kFigureTBins> figure_t_draws{}, figure_t_success{};
   double uniform_draws = 0.0, uniform_success = 0.0;
@@ -205,7 +226,8 @@ struct EvaluationFile {
   Status (*write)(const EvaluationReport& report, std::FILE* out, const char* path);
 };
 /// The curves folder's files, in the order they are written: pr_curve.csv/.svg, trajectory.svg,
-/// hypothesis_samples.csv/.svg, window_ratios.csv/.svg, fig_t.csv/.svg.
+/// hypothesis_samples.csv/.svg, window_ratios.csv, window_matched.svg (c), window_correct.svg (d),
+/// fig_t.csv/.svg.
 [[nodiscard]] const std::vector<EvaluationFile>& evaluation_files();
 
 }  // namespace lcv
