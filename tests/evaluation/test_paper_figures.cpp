@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,13 +16,13 @@
 
 namespace {
 
-// A 300-frame campus drive of 2 m frames that revisits its 2 x 2 grid of 40 m blocks many times.
-lcv::Result<lcv::EvaluationReport> campus_run(const std::string& setting) {
+// A 200-frame campus drive of 2 m frames that revisits its 2 x 2 grid of 40 m blocks many times.
+lcv::Result<lcv::EvaluationReport> run_setting(const std::string& setting) {
   lcv::EvaluationOptions options;
   lcv::ConfigSchema schema;
   lcv::declare_evaluation_config(&schema, &options);
   const std::string text =
-      "route:\n  frames: 300\n  metres_per_frame: 2.0\n  block_metres: 40.0\n  blocks_x: 2\n"
+      "route:\n  frames: 200\n  metres_per_frame: 2.0\n  block_metres: 40.0\n  blocks_x: 2\n"
       "  blocks_y: 2\nguided_sampling:\n  candidates_per_frame: 12\n  constraint_capacity: 20000\n"
       "  verified_history: 20000\n  frame_capacity: 500\n  hypotheses: 32\n  setting: \"" +
       setting + "\"\n";
@@ -34,6 +35,17 @@ lcv::Result<lcv::EvaluationReport> campus_run(const std::string& setting) {
     return route.status();
   }
   return lcv::run_evaluation(*route, options);
+}
+
+// One run per setting for the whole test program (each takes 0.1-0.4 s on the host, 30x that
+// under qemu).
+const lcv::Result<lcv::EvaluationReport>& campus_run(const std::string& setting) {
+  static std::map<std::string, lcv::Result<lcv::EvaluationReport>> runs;
+  auto found = runs.find(setting);
+  if (found == runs.end()) {
+    found = runs.emplace(setting, run_setting(setting)).first;
+  }
+  return found->second;
 }
 
 double sum(const std::vector<double>& values) {
@@ -49,7 +61,7 @@ double sum(const std::vector<double>& values) {
 TEST(PaperFigures, PerRuleWindowsAddUpToTheTotalsAndFollowTheSettingsRules) {
   for (const char* setting : {"13", "3", "1"}) {
     SCOPED_TRACE(setting);
-    const lcv::Result<lcv::EvaluationReport> report = campus_run(setting);
+    const lcv::Result<lcv::EvaluationReport>& report = campus_run(setting);
     ASSERT_TRUE(report.ok()) << report.status().message();
     const std::size_t windows = report->window_verified.size();
     ASSERT_GT(windows, 1U);
@@ -89,7 +101,7 @@ TEST(PaperFigures, PerRuleWindowsAddUpToTheTotalsAndFollowTheSettingsRules) {
 }
 
 TEST(PaperFigures, HypothesisErrorSeparatesTrueLoopsFromWrongOnes) {
-  const lcv::Result<lcv::EvaluationReport> report = campus_run("7");
+  const lcv::Result<lcv::EvaluationReport>& report = campus_run("7");
   ASSERT_TRUE(report.ok()) << report.status().message();
   double true_sum = 0, wrong_sum = 0, true_count = 0, wrong_count = 0, ts = 0;
   for (const lcv::EvaluationVerification& v : report->verifications) {
@@ -105,6 +117,8 @@ TEST(PaperFigures, HypothesisErrorSeparatesTrueLoopsFromWrongOnes) {
   }
   ASSERT_GT(true_count, 0);
   ASSERT_GT(wrong_count, 0);
+  std::printf("hypothesis trajectory error: true loops %.2f m (%.0f draws), wrong %.2f m (%.0f)\n",
+              true_sum / true_count, true_count, wrong_sum / wrong_count, wrong_count);
   // A true loop's corrected cycle keeps only the odometry error of its few hundred metres; a wrong
   // loop moves its query end to another place (the grid's revisits are >= 10 m apart).
   EXPECT_LT(true_sum / true_count, 5.0);
@@ -117,7 +131,7 @@ TEST(PaperFigures, HypothesisErrorSeparatesTrueLoopsFromWrongOnes) {
 }
 
 TEST(PaperFigures, FigureTCsvReadsBackAndAMalformedLineIsNamed) {
-  const lcv::Result<lcv::EvaluationReport> report = campus_run("7");
+  const lcv::Result<lcv::EvaluationReport>& report = campus_run("7");
   ASSERT_TRUE(report.ok()) << report.status().message();
   const std::string path = ::testing::TempDir() + "lcv_fig_t.csv";
   const lcv::EvaluationFile* writer = nullptr;

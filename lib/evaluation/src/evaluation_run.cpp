@@ -351,7 +351,7 @@ void evaluate(EvaluationReport* report) {
                                        static_cast<double>(statistics.trajectory_draws)
                                  : 0.0;
   // Figures (c), (d): per time window, matched / verified and correct / verified.
-  report->window_frames = std::max<std::uint32_t>(1, frames / 20);
+  report->window_frames = std::max<std::uint32_t>(1, (frames + 19) / 20);  // 20 windows at most
   const std::size_t windows = (frames + report->window_frames - 1) / report->window_frames;
   report->window_verified.assign(windows, 0);
   report->window_matched.assign(windows, 0);
