@@ -79,7 +79,8 @@ realism_config() {  # variant -> yaml
     view_off) printf '%%YAML:1.0\nsimulator:\n  view_direction: 0\n' ;;
     measured_off) printf '%%YAML:1.0\nsimulator:\n  measured_false_inliers: 0\n' ;;
     all_off) printf '%%YAML:1.0\nsimulator:\n  correlated_misses: 0\n  view_direction: 0\n  measured_false_inliers: 0\n' ;;
-    former) cat tests/evaluation/former_simulator.yaml ;;
+    # (without the file's guided_sampling lines: the sampler is the default's, as in every row)
+    former) sed '/^guided_sampling:/,/^  draw_probe_limit:/d' tests/evaluation/former_simulator.yaml ;;
   esac
 }
 for variant in "${realism_variants[@]}"; do

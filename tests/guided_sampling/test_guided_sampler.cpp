@@ -185,6 +185,37 @@ TEST(GuidedSampler, PerFrameWorkIsBoundedByTheConfiguration) {
   }
 }
 
+TEST(GuidedSampler, ADrawMayUseTheBlocksItsFrameLeftWithinTheFramesBound) {
+  // draw_probe_limit 0 (the default): one TS draw may probe more than probe_limit blocks when the
+  // frame's other draws left them; the frame stays within 2K probe_limit. draw_probe_limit =
+  // probe_limit: every draw within probe_limit, as before issue 14.
+  for (const std::size_t draw_limit : {std::size_t{0}, std::size_t{8}}) {
+    SCOPED_TRACE(draw_limit);
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    lcv::GuidedSamplerOptions options = small_options(7);  // BF, TS alone
+    options.probe_limit = 8;
+    options.draw_probe_limit = draw_limit;
+    ASSERT_TRUE(sampler.init(options, &solver).ok());
+    std::uint64_t draws_before = 0;
+    std::uint32_t frames_beyond = 0;  // a draw of the frame used more than probe_limit blocks
+    run(sampler, 2500, [&](const lcv::StepReport& report) {
+      const std::uint64_t draws = sampler.statistics().trajectory_draws - draws_before;
+      draws_before = sampler.statistics().trajectory_draws;
+      ASSERT_LE(report.blocks_probed, 2 * options.pairs_per_frame * options.probe_limit);
+      if (report.blocks_probed > draws * options.probe_limit) {
+        ++frames_beyond;
+      }
+    });
+    if (draw_limit == 0) {
+      EXPECT_GT(frames_beyond, 0U);
+    } else {
+      EXPECT_EQ(frames_beyond, 0U);
+    }
+    EXPECT_GT(sampler.statistics().trajectory_draws, 1000U);
+  }
+}
+
 TEST(GuidedSampler, BaselinesVerifyTheCurrentFramesBestCandidates) {
   for (const bool exhaustive : {false, true}) {
     lcv::test::LinearCycleSolver solver;

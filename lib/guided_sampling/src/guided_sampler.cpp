@@ -287,7 +287,8 @@ void GuidedSampler::collect_block(ConstraintId seed, ProbeBlock* block) noexcept
   }
 }
 
-ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
+ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis,
+                                            std::size_t probe_limit) noexcept {
   // Rejection sampling by blocks: a uniformly drawn unverified constraint, then every unverified
   // constraint of the same query frame around it in the ring (the N_t constraints of a frame are
   // stored together); one of the block's constraints consistent with the hypothesis is taken
@@ -303,7 +304,7 @@ ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
   // the next seed or block depends on, so the next seeds are the ones that copies of the
   // generator draw now; a copy is adopted when the current block finds nothing. Considerations
   // are counted only for the blocks actually examined. The decisions are the plain loop's.
-  const std::size_t limit = options_.probe_limit;
+  const std::size_t limit = probe_limit;
   const bool valid = pool_.valid(hypothesis);
   const std::size_t hit_room = 2 * options_.candidates_per_frame + 1;
   ProbeBlock current;
@@ -376,13 +377,14 @@ ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis) noexcept {
   return ConstraintStore::kNone;
 }
 
-ConstraintId GuidedSampler::draw_neighbour(std::uint32_t hypothesis) noexcept {
+ConstraintId GuidedSampler::draw_neighbour(std::uint32_t hypothesis,
+                                           std::size_t probe_limit) noexcept {
   const std::size_t matched = store_.matched_count();
   if (matched == 0) {
     return ConstraintStore::kNone;
   }
   const std::uint32_t newest_frame = report_.frame;
-  for (std::size_t probe = 0; probe < options_.probe_limit; ++probe) {
+  for (std::size_t probe = 0; probe < probe_limit; ++probe) {
     const ConstraintId seed_id = store_.select_matched(draw_below(random_, matched));
     const std::uint32_t seed_query = store_.query_of(seed_id);
     const std::uint32_t seed_match = store_.match_of(seed_id);
@@ -429,6 +431,10 @@ void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
   // A uniform draw that met a constraint beyond the horizon (retired, no slot spent) is drawn
   // again uniformly, at most 2K times per frame. (TS and NS never return one.)
   std::size_t redraws = 0;
+  // TS / NS probe blocks: 2K probe_limit for the frame, at most draw_probe_limit for one draw.
+  const std::size_t frame_blocks = attempts * options_.probe_limit;
+  const std::size_t draw_blocks =
+      options_.draw_probe_limit > 0 ? options_.draw_probe_limit : frame_blocks;
   for (std::size_t attempt = 0; attempt < attempts && report_.verification_count < pairs;
        ++attempt) {
     const double u = random_.uniform_real();
@@ -439,7 +445,13 @@ void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
     std::uint32_t hypothesis = VerificationRecord::kNoHypothesis;
     if ((trajectory_rule || neighbour_rule) && times_sampled_.size() > 0) {
       hypothesis = draw_hypothesis();
-      id = trajectory_rule ? draw_trajectory(hypothesis) : draw_neighbour(hypothesis);
+      const std::size_t left =
+          frame_blocks > report_.blocks_probed ? frame_blocks - report_.blocks_probed : 0;
+      const std::size_t limit = std::min(draw_blocks, left);
+      if (limit > 0) {
+        id = trajectory_rule ? draw_trajectory(hypothesis, limit)
+                             : draw_neighbour(hypothesis, limit);
+      }
       rule = trajectory_rule ? DrawRule::kTrajectory : DrawRule::kNeighbour;
       (trajectory_rule ? statistics_.trajectory_draws : statistics_.neighbour_draws) += 1;
       if (id == ConstraintStore::kNone) {

@@ -60,7 +60,11 @@ void declare_guided_sampler_config(ConfigSchema* schema, GuidedSamplerConfig* co
                    d.hypotheses.loop_sigma, 1e-3, 1e4,
                    "sigma of a hypothesis' position-only loop edge (m)");
   schema->add_integer<std::size_t>("guided_sampling.probe_limit", &o.probe_limit, d.probe_limit, 1,
-                                   100000, "TS/NS rejection-sampling probes per draw");
+                                   100000,
+                                   "TS/NS rejection-sampling probe blocks: 2 K this per frame");
+  schema->add_integer<std::size_t>(
+      "guided_sampling.draw_probe_limit", &o.draw_probe_limit, d.draw_probe_limit, 0, 10000000,
+      "most probe blocks one TS/NS draw may use of its frame's (0: all it has left)");
   schema->add_integer<std::size_t>("guided_sampling.weight_checks_per_frame",
                                    &o.weight_checks_per_frame, d.weight_checks_per_frame, 0,
                                    100000000, "importance-weight consistency checks per frame");

@@ -36,8 +36,9 @@
 // - init() allocates everything; step() allocates nothing (tests/guided_sampling prove it over
 //   thousands of frames with every ring wrapped) — provided the Verifier and CycleSolver do not.
 // - Worst-case work of step() is bounded by constants of the configuration, not by the length of
-//   the run: N_t insertions; at most 2K draws of at most probe_limit probes each (a TS probe
-//   block reads at most 2 N_t + 1 entries of 8 bytes, and one block per draw is read ahead);
+//   the run: N_t insertions; at most 2K draws sharing 2K probe_limit probe blocks, one draw at
+//   most draw_probe_limit of them (a TS probe block reads at most 2 N_t + 1 entries of 8 bytes,
+//   and one block per draw is read ahead);
 //   weight_checks_per_frame weight checks (each reads one sequential matched-log entry and the
 //   hypothesis' own node table, never the trajectory); one hypothesis per window (a solve of
 //   cycle_nodes nodes, plus RankedIndex insert/remove, O(M) moves of 4-byte entries); with a
@@ -80,7 +81,15 @@ struct GuidedSamplerOptions {
   std::size_t verified_history = 500000;      ///< verified pairs remembered
   std::size_t frame_capacity = 60000;         ///< odometry frames held
   HypothesisOptions hypotheses;               ///< M, cycle nodes, odometry noise model
-  std::size_t probe_limit = 64;  ///< TS / NS: rejection-sampling probes (blocks) per draw
+  /// TS / NS rejection sampling: a frame's draws probe at most 2 K probe_limit blocks in all.
+  std::size_t probe_limit = 64;
+  /// The most blocks one TS / NS draw may probe of what its frame has left; 0 (the default): all
+  /// of it. A draw that finds nothing falls back to a uniform draw; a draw made when nothing is
+  /// left falls back at once. The frame's bound (2 K probe_limit) is the same whatever this is.
+  /// Before issue 14 every draw had probe_limit blocks (draw_probe_limit = probe_limit); letting a
+  /// draw use the blocks the frame's other draws did not need raised KITTI 00's AUC at K = 5 from
+  /// 0.707 to 0.758 (setting 7, seed 1; docs/results.md "The probe budget").
+  std::size_t draw_probe_limit = 0;
   std::size_t weight_checks_per_frame = 4096;  ///< importance-weight consistency checks per frame
   /// The weight upkeep yields to the draws: a frame's weight budget shrinks by this many checks
   /// per block its TS / NS draws probed (one block costs about as much as 15 weight checks), so
@@ -230,8 +239,10 @@ class GuidedSampler {
   }
   [[nodiscard]] std::uint32_t draw_hypothesis() noexcept;
   [[nodiscard]] ConstraintId draw_uniform() noexcept;
-  [[nodiscard]] ConstraintId draw_trajectory(std::uint32_t hypothesis) noexcept;
-  [[nodiscard]] ConstraintId draw_neighbour(std::uint32_t hypothesis) noexcept;
+  [[nodiscard]] ConstraintId draw_trajectory(std::uint32_t hypothesis,
+                                             std::size_t probe_limit) noexcept;
+  [[nodiscard]] ConstraintId draw_neighbour(std::uint32_t hypothesis,
+                                            std::size_t probe_limit) noexcept;
   [[nodiscard]] bool is_trivial(std::uint32_t query, std::uint32_t match) const noexcept;
   void update_weights() noexcept;
   void build_window_hypothesis() noexcept;
