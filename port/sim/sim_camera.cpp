@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <new>
+#include <utility>
 
 namespace lcv::port {
 
@@ -25,13 +27,30 @@ StereoRenderOptions sim_render_options(const SimOptions& options, std::uint32_t 
 SimCamera::SimCamera(const SimOptions& options) : options_(options) {}
 
 std::size_t SimCamera::estimate_memory_bytes(const SimOptions& options) noexcept {
-  const std::size_t world = CampusWorld::estimate_memory_bytes(options.world, options.route);
-  // A campus route: a pose and a travelled distance per frame (Route, cumulative_distance()).
-  const double route = options.kitti_pose_path.empty()
-                           ? static_cast<double>(options.route.frames) *
-                                 static_cast<double>(sizeof(SE2) + sizeof(double))
-                           : 0.0;
-  const double total = static_cast<double>(world) + route;
+  double world = 0.0;
+  double route = 0.0;
+  if (options.kitti_pose_path.empty()) {
+    world = static_cast<double>(CampusWorld::estimate_memory_bytes(options.world, options.route));
+    // A campus route: a pose and a travelled distance per frame (Route, cumulative_distance()).
+    route = static_cast<double>(options.route.frames) *
+            static_cast<double>(sizeof(SE2) + sizeof(double));
+  } else {
+    // The world along the KITTI route: the file is read and the layout planned (no textures, no
+    // ground); a file that cannot be read counts 0 (open() then reports why).
+    try {
+      Result<Route> loaded = load_kitti_route(options.kitti_pose_path);
+      if (loaded.ok()) {
+        const Route& kitti = loaded.value();
+        world = static_cast<double>(
+            CampusWorld::estimate_memory_bytes(options.world, kitti, options.seed));
+        route = static_cast<double>(kitti.poses.size()) *
+                static_cast<double>(sizeof(SE2) + sizeof(double));
+      }
+    } catch (const std::bad_alloc&) {
+      return std::numeric_limits<std::size_t>::max();
+    }
+  }
+  const double total = world + route;
   if (!(total < static_cast<double>(std::numeric_limits<std::size_t>::max()))) {
     return std::numeric_limits<std::size_t>::max();
   }
@@ -60,21 +79,25 @@ Status SimCamera::open(const CameraOptions& options) {
     return Status::error(StatusCode::kInvalidArgument,
                          "sim:campus: frame_rate_hz must be > 0 (got %g)", options.frame_rate_hz);
   }
-  LCV_RETURN_IF_ERROR(world_.build(options_.world, options_.route, options_.seed));
-  LCV_RETURN_IF_ERROR(
-      renderer_.init(&world_, sim_render_options(options_, options.width, options.height)));
   if (options_.kitti_pose_path.empty()) {
+    LCV_RETURN_IF_ERROR(world_.build(options_.world, options_.route, options_.seed));
+    LCV_RETURN_IF_ERROR(
+        renderer_.init(&world_, sim_render_options(options_, options.width, options.height)));
     if (options_.route.frames == 0 || !(options_.route.metres_per_frame > 0.0)) {
       return Status::error(StatusCode::kInvalidArgument,
                            "sim:campus: route.frames must be > 0 and route.metres_per_frame > 0");
     }
     route_ = campus_route(options_.route);
   } else {
+    // The route first, then the world whose streets follow it.
     Result<Route> loaded = load_kitti_route(options_.kitti_pose_path);
     if (!loaded.ok()) {
       return loaded.status();
     }
     route_ = std::move(loaded.value());
+    LCV_RETURN_IF_ERROR(world_.build_along(options_.world, route_, options_.seed));
+    LCV_RETURN_IF_ERROR(
+        renderer_.init(&world_, sim_render_options(options_, options.width, options.height)));
   }
   camera_options_ = options;
   stride_ = pixel_format_row_bytes(options.format, options.width);

@@ -1,7 +1,8 @@
 # Tests of lcv::port_sim: the software-in-the-loop campus camera (determinism, packing, stereo
-# geometry, look-alike facades, ORB features, allocation-free acquire/release, end of route).
+# geometry, look-alike facades, ORB features, allocation-free acquire/release, end of route) and
+# the world built along a route (build_along, a KITTI pose file).
 lcv_add_test(lcv_test_port_sim
-  SOURCES test_sim_camera.cpp
+  SOURCES test_sim_camera.cpp test_route_world.cpp
   LIBRARIES lcv::port_sim lcv::capture lcv::features)
 
 if(LCV_BUILD_BENCHMARKS)

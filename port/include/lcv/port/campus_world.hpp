@@ -16,6 +16,30 @@
 //   curbs, paving slabs, manhole covers at random places, courtyard noise); the sky a gradient.
 // - Optional moving occluders: boxes ("vehicles") driving along the streets, placed by frame index.
 //
+// World along a route (build_along: the world of a KITTI trajectory, SimCamera with
+// kitti_pose_path)
+// - The streets are where the route drives: an occupancy grid of `corridor_cell_metres` cells,
+//   aligned to multiples of the cell in absolute coordinates, marks as street every cell whose
+//   centre lies within `setback_metres` of the route polyline (sampled every half cell). Walls
+//   stand on every edge between a street cell and a non-street cell, so the route runs in a closed
+//   canyon: every route position is at least setback_metres - corridor_cell_metres / sqrt(2) from
+//   every wall (test). The boundary is traced into closed contours (street on the right, a fixed
+//   right-first rule at diagonal touches); collinear edges merge into straight pieces (streets
+//   off the axes become staircases of corridor cells).
+// - Each contour is cut into buildings of min..max_building_width with gaps of min..max_gap
+//   between them (a gap is a plain wall of min_height in the facade line); a building spans the
+//   contour across corners with a continuous texture coordinate. Every draw of a building (width,
+//   height, tint, gap, look-alike template or not) and its texture come from a Pcg32 seeded with
+//   the world seed and the building's start cell in absolute coordinates: the same place looks
+//   the same on every pass of the route. The same repeated_fraction of look-alike templates as the
+//   grid world; the last building of a contour stretches to close it.
+// - Ground map and ray grid over the route's bounding box plus setback_metres + 2 corridor cells,
+//   the ground at the coarser texel max(ground_texel_metres, along_ground_texel_metres) (0.2 m by
+//   default: KITTI 00's ~600 x 600 m at 0.1 m would be 36 MB); options() reports the texel used.
+//   Asphalt within street_half_width_metres of the route, a curb ring, a dashed centre line on
+//   the route, paving slabs on the rest of the street cells, covers and patches every ~20 m.
+// - Occluders drive along the route polyline (both directions, right of their direction).
+//
 // Rendering (StereoRenderer::render): an ideal rectified stereo pair, right camera at +baseline on
 // the camera x axis, pinhole with the same intrinsics, camera axis horizontal at camera_height.
 // Per image column one ray through a uniform grid of cells holding wall-segment lists (DDA,
@@ -26,8 +50,11 @@
 // With a Bayer pattern each image is the mosaic of an RGB rendering (wall tints).
 //
 // Contract
-// - CampusWorld::build() and StereoRenderer::init() allocate (textures: 20 KB per facade at the
-//   defaults; ground map: 1 byte per ground texel, 10.8 MB for the default 4 x 3 grid).
+// - CampusWorld::build(), build_along() and StereoRenderer::init() allocate (textures: 20 KB per
+//   facade at the defaults; ground map: 1 byte per ground texel, 10.8 MB for the default 4 x 3
+//   grid). build_along() also holds the route polyline (24 bytes per pose) and allocates, while it
+//   runs, the occupancy grid and edge flags (3 bytes per corridor cell: ~0.3 MB for KITTI 00). Its
+//   cost: O(route samples * (setback / cell)^2 + cells + boundary edges + texels).
 // - StereoRenderer::render() never allocates; cost O(columns * cells crossed + pixels), measured by
 //   lcv_bench_sim (docs/simulator.md).
 // - Deterministic: same options, seed, pose and frame index give bit-identical images on every
@@ -66,7 +93,11 @@ struct CampusWorldOptions {
   double texel_metres = 0.125;       ///< facade texture resolution
   double ground_texel_metres = 0.1;  ///< ground map resolution
   double cell_metres = 4.0;          ///< ray-casting grid cell
-  std::uint32_t occluders = 0;       ///< moving boxes on the streets (0: none)
+  /// build_along(): occupancy grid cell of the street corridor (walls stand on its edges).
+  double corridor_cell_metres = 2.0;
+  /// build_along(): ground map resolution (the larger of this and ground_texel_metres).
+  double along_ground_texel_metres = 0.2;
+  std::uint32_t occluders = 0;  ///< moving boxes on the streets (0: none)
   double occluder_metres_per_frame = 0.3;
 };
 
@@ -130,6 +161,14 @@ class CampusWorld {
   [[nodiscard]] Status build(const CampusWorldOptions& options, const CampusRouteOptions& grid,
                              std::uint64_t seed);
 
+  /// Builds the world along `route` (see "World along a route" above): the streets follow its
+  /// positions; every random choice comes from `seed` and the place. kInvalidArgument when the
+  /// route has fewer than 2 poses, a non-finite position, travels less than corridor_cell_metres,
+  /// spans more than 100 km, or an option is out of range (corridor_cell_metres must be in
+  /// [0.25, setback_metres / 2]).
+  [[nodiscard]] Status build_along(const CampusWorldOptions& options, const Route& route,
+                                   std::uint64_t seed);
+
   /// Casts a ray from (x, y) along (dx, dy) (not necessarily unit) up to parameter max_t; tests
   /// the static walls (grid DDA) and the first `occluder_count` occluder segments. No allocation.
   [[nodiscard]] RayHit cast(float x, float y, float dx, float dy, float max_t,
@@ -170,12 +209,22 @@ class CampusWorld {
   /// for the board in microseconds instead of build() failing after seconds and gigabytes.
   [[nodiscard]] static std::size_t estimate_memory_bytes(const CampusWorldOptions& options,
                                                          const CampusRouteOptions& grid) noexcept;
+  /// An upper bound of what build_along() will hold for this route and seed (textures and ground
+  /// map exactly; ray grid with its per-cell lists, segments at twice their count, the route
+  /// polyline), computed by planning the layout without textures or ground (a temporary occupancy
+  /// grid and wall list: ~1 MB for KITTI 00). 0 when build_along() would refuse the route or
+  /// options (it then reports why); SIZE_MAX when out of memory or too large to count.
+  [[nodiscard]] static std::size_t estimate_memory_bytes(const CampusWorldOptions& options,
+                                                         const Route& route,
+                                                         std::uint64_t seed) noexcept;
 
  private:
   void generate_facade_texture(std::uint32_t texture, double width, double height,
                                std::uint64_t texture_seed);
   void generate_plain_texture(std::uint32_t texture, std::uint64_t texture_seed, bool vehicle);
   void generate_ground();
+  void generate_ground_along(const std::vector<std::uint8_t>& street, int street_columns,
+                             double corridor_cell);
   void build_grid();
 
   CampusWorldOptions options_;
@@ -183,6 +232,13 @@ class CampusWorld {
   double block_ = 60.0;
   int blocks_x_ = 4;
   int blocks_y_ = 3;
+  double extent_x_ = 360.0;  // world size (metres) from origin_x_, origin_y_
+  double extent_y_ = 300.0;
+  bool along_ = false;  // built by build_along()
+  // build_along(): the route polyline and its cumulative distance (occluders drive along it).
+  std::vector<double> route_x_;
+  std::vector<double> route_y_;
+  std::vector<double> route_s_;
   std::vector<WallSegment> segments_;
   std::vector<Facade> facades_;
   // Textures: texture_count_ x texture_width_ columns x texture_height_ texels (column-major).

@@ -11,11 +11,12 @@
 // - sequence = route frame index (from 0), timestamp_us = sequence * 1e6 / frame_rate_hz.
 //
 // Contract
-// - open() builds the world (a few hundred ms and ~20 MB at the defaults: textures, ground map),
-//   the route (campus_route(options.route), or the KITTI pose file when kitti_pose_path is set)
-//   and exactly buffer_count frame buffers. acquire() renders the next route pose into a free
-//   buffer; acquire() and release() never allocate. Cost of acquire(): one stereo rendering
-//   (lcv_bench_sim, docs/simulator.md); timeout_ms is not used (rendering never waits).
+// - open() builds the route (campus_route(options.route), or the KITTI pose file when
+//   kitti_pose_path is set), the world (around the campus grid, or along the KITTI route:
+//   CampusWorld::build_along; a few hundred ms and ~20 MB at the defaults for the grid, ~1 s and
+//   ~40 MB for KITTI 00) and exactly buffer_count frame buffers. acquire() renders the next route
+//   pose into a free buffer; acquire() and release() never allocate. Cost of acquire(): one stereo
+//   rendering (lcv_bench_sim, docs/simulator.md); timeout_ms is not used (rendering never waits).
 // - acquire(): kNotFound after the last route pose; kFailedPrecondition when not open or when
 //   every buffer is held. release(): kInvalidArgument for a frame not held from this camera.
 // - Deterministic: same SimOptions and CameraOptions give bit-identical frames, on x86-64 and
@@ -42,10 +43,11 @@ struct SimOptions {
   /// Seeds the world (layout, textures, ground) and the sensor noise; the route has its own seed.
   std::uint64_t seed = 1;
   CampusWorldOptions world;
-  /// Street grid and drive. The world is built around this grid even with a KITTI trajectory.
+  /// Street grid and drive (not used with a KITTI trajectory).
   CampusRouteOptions route = demo_route();
   /// When not empty: the trajectory is this KITTI pose file (lcv::load_kitti_route) instead of
-  /// campus_route(route). The world does not follow it (see docs/simulator.md).
+  /// campus_route(route), and the world is built along it (CampusWorld::build_along: streets
+  /// where the route drives; docs/simulator.md).
   std::string kitti_pose_path;
   double focal = 500.0;    ///< pixels
   double baseline = 0.12;  ///< metres
@@ -75,9 +77,11 @@ class SimCamera final : public Camera {
   ~SimCamera() override;
 
   /// What open() will allocate for the world and a campus route of options.route.frames poses
-  /// (CampusWorld::estimate_memory_bytes plus the route), before anything is allocated; a KITTI
-  /// route (kitti_pose_path) is counted by its file's lines when it is read. For the memory
-  /// budget check (PipelineOptions::external_bytes, memory.limit_mb). Saturates at SIZE_MAX.
+  /// (CampusWorld::estimate_memory_bytes plus the route), before the world is allocated. With
+  /// kitti_pose_path: the file is read and the world's layout along it planned (no textures, no
+  /// ground: ~1 MB and ~0.1 s for KITTI 00) to bound the world and the route; an unreadable file
+  /// counts 0 (open() reports it). For the memory budget check (PipelineOptions::external_bytes,
+  /// memory.limit_mb). Saturates at SIZE_MAX.
   [[nodiscard]] static std::size_t estimate_memory_bytes(const SimOptions& options) noexcept;
   SimCamera(const SimCamera&) = delete;
   SimCamera& operator=(const SimCamera&) = delete;
