@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -141,9 +142,14 @@ TEST(SimRouteWorld, BuildIsDeterministicWithLookAlikesAndABoundedEstimate) {
   ASSERT_TRUE(first.build_along(options, route, 5).ok());
   ASSERT_TRUE(second.build_along(options, route, 5).ok());
   ASSERT_EQ(first.segments().size(), second.segments().size());
-  EXPECT_EQ(std::memcmp(first.segments().data(), second.segments().data(),
-                        first.segments().size() * sizeof(WallSegment)),
-            0);
+  for (std::size_t i = 0; i < first.segments().size(); ++i) {
+    const WallSegment& a = first.segments()[i];
+    const WallSegment& b = second.segments()[i];
+    ASSERT_TRUE(a.x0 == b.x0 && a.y0 == b.y0 && a.dx == b.dx && a.dy == b.dy &&
+                a.length == b.length && a.height == b.height && a.u_offset == b.u_offset &&
+                a.texture == b.texture)
+        << i;
+  }
   ASSERT_EQ(first.ground_width(), second.ground_width());
   ASSERT_EQ(first.ground_height(), second.ground_height());
   EXPECT_EQ(std::memcmp(first.ground(), second.ground(),
@@ -164,14 +170,15 @@ TEST(SimRouteWorld, BuildIsDeterministicWithLookAlikesAndABoundedEstimate) {
   const std::size_t estimate = CampusWorld::estimate_memory_bytes(options, route, 5);
   EXPECT_GE(estimate, first.memory_bytes());
   EXPECT_LE(static_cast<double>(estimate), 1.3 * static_cast<double>(first.memory_bytes()));
-  // Another seed: another world on the same streets.
+  // Another seed: other buildings on the same streets (the same clearance, other facades).
   CampusWorld third;
   ASSERT_TRUE(third.build_along(options, route, 6).ok());
-  EXPECT_NE(third.facades().size() == first.facades().size() &&
-                std::memcmp(third.segments().data(), first.segments().data(),
-                            std::min(third.segments().size(), first.segments().size()) *
-                                sizeof(WallSegment)) == 0,
-            true);
+  std::size_t same = 0;
+  const std::size_t compared = std::min(third.facades().size(), first.facades().size());
+  for (std::size_t i = 0; i < compared; ++i) {
+    same += third.facades()[i].width == first.facades()[i].width ? 1U : 0U;
+  }
+  EXPECT_LT(same, compared / 2U);
 }
 
 TEST(SimRouteWorld, RejectsEmptyDegenerateAndNonFiniteRoutes) {
@@ -237,6 +244,44 @@ TEST(SimRouteWorld, SimCameraBuildsTheWorldAlongAKittiPoseFile) {
   ASSERT_TRUE(camera.acquire(&frame, 0).ok());
   EXPECT_TRUE(frame.raw.ground_truth.valid);
   ASSERT_TRUE(camera.release(frame).ok());
+}
+
+// The same bytes on every platform: a fixed checksum of the world along the loop (walls, ground
+// map) and of frames rendered in it (160 x 120, with sensor noise and exposure), on the straight
+// streets, a corner and the diagonal street. x86-64 Release, ASan and aarch64 (qemu) must all
+// give kExpected (docs/simulator.md, determinism).
+TEST(SimRouteWorld, WorldAndFramesAreBitIdenticalAcrossPlatforms) {
+  constexpr std::uint64_t kExpected = 0x1e1a23c83a2592a8ULL;
+  const Route route = loop_route();
+  CampusWorld world;
+  ASSERT_TRUE(world.build_along(CampusWorldOptions{}, route, 11).ok());
+  std::uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a
+  auto mix = [&hash](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) {
+      hash = (hash ^ p[i]) * 0x100000001b3ULL;
+    }
+  };
+  for (const WallSegment& s : world.segments()) {  // field by field: no padding bytes
+    const float values[7] = {s.x0, s.y0, s.dx, s.dy, s.length, s.height, s.u_offset};
+    mix(values, sizeof(values));
+    mix(&s.texture, sizeof(s.texture));
+    mix(s.tint, sizeof(s.tint));
+  }
+  mix(world.ground(), std::size_t{world.ground_width()} * world.ground_height());
+  StereoRenderOptions options;
+  options.width = 160;
+  options.height = 120;
+  options.focal = 125.0;
+  for (const std::size_t index :
+       {std::size_t{0}, std::size_t{35}, std::size_t{69}, std::size_t{200}, std::size_t{400}}) {
+    cv::Mat left, right;
+    ASSERT_TRUE(render_stereo_pair(world, options, route.poses[index], index, &left, &right).ok());
+    ASSERT_TRUE(left.isContinuous() && right.isContinuous());
+    mix(left.data, left.total());
+    mix(right.data, right.total());
+  }
+  EXPECT_EQ(hash, kExpected) << std::hex << "0x" << hash;
 }
 
 }  // namespace
