@@ -75,7 +75,7 @@ void usage() {
       "                         [--config FILE] [--frames N] [--out DIR] [--realtime]\n"
       "                         [--quiet]\n"
       "  sim           the simulated campus (built-in route with loops, look-alike facades)\n"
-      "  sim:FILE      the simulated campus driven along a KITTI pose file\n"
+      "  sim:FILE      a simulated town built along a KITTI pose file, driven along it\n"
       "  replay:PATH   a KITTI odometry, EuRoC or raw-frame folder\n"
       "  v4l2:DEVICE   a live camera (Bumblebee2 Y16 stereo) through V4L2\n"
       "  --frames N    stop after N frames (default: the whole source)\n"

@@ -13,10 +13,11 @@
 // Contract
 // - open() builds the route (campus_route(options.route), or the KITTI pose file when
 //   kitti_pose_path is set), the world (around the campus grid, or along the KITTI route:
-//   CampusWorld::build_along; a few hundred ms and ~20 MB at the defaults for the grid, ~1 s and
-//   ~40 MB for KITTI 00) and exactly buffer_count frame buffers. acquire() renders the next route
-//   pose into a free buffer; acquire() and release() never allocate. Cost of acquire(): one stereo
-//   rendering (lcv_bench_sim, docs/simulator.md); timeout_ms is not used (rendering never waits).
+//   CampusWorld::build_along; a few hundred ms and ~16 MB at the defaults for the grid, 1.3 s and
+//   15 MB for KITTI 00 on the x86 host) and exactly buffer_count frame buffers. acquire() renders
+//   the next route pose into a free buffer; acquire() and release() never allocate. Cost of
+//   acquire(): one stereo rendering (lcv_bench_sim, docs/simulator.md); timeout_ms is not used
+//   (rendering never waits).
 // - acquire(): kNotFound after the last route pose; kFailedPrecondition when not open or when
 //   every buffer is held. release(): kInvalidArgument for a frame not held from this camera.
 // - Deterministic: same SimOptions and CameraOptions give bit-identical frames, on x86-64 and
