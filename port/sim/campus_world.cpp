@@ -939,13 +939,16 @@ std::size_t CampusWorld::estimate_memory_bytes(const CampusWorldOptions& options
     const double ground = std::ceil(extent_x / ground_texel) * std::ceil(extent_y / ground_texel);
     const double cells_x = std::ceil(extent_x / options.cell_metres);
     const double cells_y = std::ceil(extent_y / options.cell_metres);
-    // Per-cell lists: each segment is listed in the cells its bounding box (+ 1 mm) touches.
+    // Per-cell lists: each segment is listed in the cells its bounding box (+ 1 mm each side)
+    // touches: at most floor((span + 2 mm) / cell) + 2 per axis.
     double listed = 0.0;
     for (const WallSegment& segment : plan.segments) {
-      const double span_x = std::fabs(segment.dx) * segment.length;
-      const double span_y = std::fabs(segment.dy) * segment.length;
-      listed += (std::floor(span_x / options.cell_metres) + 2.0) *
-                (std::floor(span_y / options.cell_metres) + 2.0);
+      const double span_x =
+          std::fabs(static_cast<double>(segment.dx)) * static_cast<double>(segment.length);
+      const double span_y =
+          std::fabs(static_cast<double>(segment.dy)) * static_cast<double>(segment.length);
+      listed += (std::floor((span_x + 2e-3) / options.cell_metres) + 2.0) *
+                (std::floor((span_y + 2e-3) / options.cell_metres) + 2.0);
     }
     const double grid = (cells_x * cells_y + 1.0 + listed) * sizeof(std::uint32_t);
     // The segment vector as grown by push_back: at most twice its size.
