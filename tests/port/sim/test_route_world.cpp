@@ -246,6 +246,37 @@ TEST(SimRouteWorld, SimCameraBuildsTheWorldAlongAKittiPoseFile) {
   ASSERT_TRUE(camera.release(frame).ok());
 }
 
+TEST(SimRouteWorld, OccludersDriveAlongTheRoute) {
+  const Route route = loop_route();
+  CampusWorldOptions options;
+  options.occluders = 3;
+  CampusWorld world;
+  ASSERT_TRUE(world.build_along(options, route, 3).ok());
+  WallSegment boxes[12];
+  WallSegment later[12];
+  ASSERT_EQ(world.occluders_at(10, boxes, 12), 12U);
+  ASSERT_EQ(world.occluders_at(20, later, 12), 12U);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    // The box's centre (mean of its corners) is in the lane: 2.5 m from the route's centre line.
+    double cx = 0.0;
+    double cy = 0.0;
+    for (std::uint32_t c = 0; c < 4; ++c) {
+      cx += 0.25 * static_cast<double>(boxes[4 * k + c].x0);
+      cy += 0.25 * static_cast<double>(boxes[4 * k + c].y0);
+    }
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const SE2& pose : route.poses) {
+      nearest = std::min(nearest, std::hypot(pose.x() - cx, pose.y() - cy));
+    }
+    EXPECT_LT(nearest, 2.5 + 0.6) << k;  // poses 1 m apart
+    // 10 frames later it has moved by 3 m (0.3 m per frame) along the route.
+    const double moved = std::hypot(static_cast<double>(later[4 * k].x0 - boxes[4 * k].x0),
+                                    static_cast<double>(later[4 * k].y0 - boxes[4 * k].y0));
+    EXPECT_GT(moved, 1.0) << k;
+    EXPECT_LE(moved, 3.0 + 1e-3) << k;
+  }
+}
+
 // The same bytes on every platform: a fixed checksum of the world along the loop (walls, ground
 // map) and of frames rendered in it (160 x 120, with sensor noise and exposure), on the straight
 // streets, a corner and the diagonal street. x86-64 Release, ASan and aarch64 (qemu) must all

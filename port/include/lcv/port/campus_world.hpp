@@ -35,7 +35,8 @@
 //   grid world; the last building of a contour stretches to close it.
 // - Ground map and ray grid over the route's bounding box plus setback_metres + 2 corridor cells,
 //   the ground at the coarser texel max(ground_texel_metres, along_ground_texel_metres) (0.2 m by
-//   default: KITTI 00's ~600 x 600 m at 0.1 m would be 36 MB); options() reports the texel used.
+//   default: KITTI 00's 590 x 522 m at 0.1 m would be 31 MB, 7.7 MB at 0.2 m); options() reports
+//   the texel used. min_depth / max_depth are not used (the land between streets is solid).
 //   Asphalt within street_half_width_metres of the route, a curb ring, a dashed centre line on
 //   the route, paving slabs on the rest of the street cells, covers and patches every ~20 m.
 // - Occluders drive along the route polyline (both directions, right of their direction).
