@@ -17,7 +17,7 @@ shift || true
 routes=("$@")
 [ ${#routes[@]} -eq 0 ] && routes=(campus kitti00)
 kitti=../shared/data/trajectories/KITTI_00_gt.txt
-demo=build/host/bin/lcv_firmware_demo
+demo=${LCV_DEMO:-build/host/bin/lcv_firmware_demo}  # LCV_DEMO: another build of the demo
 work=build/demo_comparison
 mkdir -p "$work"
 settings=(newest 1 exhaustive 3 7 8 12 13)

@@ -88,7 +88,7 @@ struct GuidedSamplerOptions {
   /// left falls back at once. The frame's bound (2 K probe_limit) is the same whatever this is.
   /// Before issue 14 every draw had probe_limit blocks (draw_probe_limit = probe_limit); letting a
   /// draw use the blocks the frame's other draws did not need raised KITTI 00's AUC at K = 5 from
-  /// 0.707 to 0.758 (setting 7, seed 1; docs/results.md "The probe budget").
+  /// 0.707 to 0.758 (setting 7, seed 1; docs/guided_sampling.md, TS).
   std::size_t draw_probe_limit = 0;
   std::size_t weight_checks_per_frame = 4096;  ///< importance-weight consistency checks per frame
   /// The weight upkeep yields to the draws: a frame's weight budget shrinks by this many checks

@@ -105,8 +105,8 @@ inline constexpr std::size_t kStrategyCount = sizeof(kStrategies) / sizeof(kStra
 
 /// The shipped default of `guided_sampling.setting` (the library's, lcv_eval's and the demo's):
 /// setting 7, the guided setting with the best worst case of AUC over exhaustive's across the
-/// routes and K = 2, 5, 10 with the simulator's realism switches on (0.67; setting 13, the default
-/// before, 0.28). Newest-first's worst case is better (0.77, at K = 2 on KITTI 00). How it was
+/// routes and K = 2, 5, 10 with the simulator's realism switches on (0.75; setting 13, the default
+/// before, 0.29). Newest-first's worst case is better (0.77, at K = 2 on KITTI 00). How it was
 /// chosen: docs/results.md "Choosing the default" (toolchains/run_results.sh).
 inline constexpr const char* kDefaultSettingName = "7";
 /// The name that stands for kDefaultSettingName.
