@@ -4,7 +4,8 @@
 # (--source sim:FILE), for newest-first, uniform (setting 1), exhaustive (every admitted candidate
 # verified: unbounded K, an offline reference) and settings 3, 7, 8, 12, 13, over seeds 1..SEEDS
 # (guided_sampling.seed; newest-first and exhaustive draw nothing at random and run once). Every
-# other key is firmware_demo/config/campus.yaml's. Writes docs/demo_comparison.md and
+# other key is firmware_demo/config/campus.yaml's (on KITTI 00 with odometry.max_translation_m 2.0: a
+# car at 10 Hz moves up to 1.34 m a frame). Writes docs/demo_comparison.md and
 # docs/demo_comparison.json (one row per run). Usage:
 #   toolchains/run_demo_comparison.sh [SEEDS] [ROUTE ...]      (default 1 seed; campus kitti00)
 # Runs already in build/demo_comparison/ are kept (delete the folder to redo them), so more seeds
@@ -20,7 +21,8 @@ kitti=../shared/data/trajectories/KITTI_00_gt.txt
 demo=${LCV_DEMO:-build/host/bin/lcv_firmware_demo}  # LCV_DEMO: another build of the demo
 work=build/demo_comparison
 mkdir -p "$work"
-settings=(newest 1 exhaustive 3 7 8 12 13)
+# LCV_DEMO_SETTINGS="7 8": only those settings (e.g. more seeds of some of them).
+read -r -a settings <<<"${LCV_DEMO_SETTINGS:-newest 1 exhaustive 3 7 8 12 13}"
 
 for route in "${routes[@]}"; do
   case "$route" in
@@ -47,6 +49,11 @@ for route in "${routes[@]}"; do
         echo "run_demo_comparison: could not set the setting in $config" >&2
         exit 1
       }
+      # KITTI 00 is a car at 10 Hz: up to 1.34 m a frame, beyond the odometry's plausibility limit
+      # for the campus walk (odometry.max_translation_m, 1 m), which refused 1036 of its frames.
+      if [ "$route" = kitti00 ]; then
+        printf 'odometry:\n  max_translation_m: 2.0\n' >>"$config"
+      fi
       echo "run_demo_comparison: $name" >&2
       rm -rf "$out.partial"
       "$demo" --source "$source_arg" --config "$config" --out "$out.partial" --quiet \

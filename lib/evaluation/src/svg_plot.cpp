@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -190,18 +189,6 @@ std::string SvgPlot::render(int width, int height) const {
   }
   svg << "</svg>\n";
   return svg.str();
-}
-
-Status SvgPlot::write(const std::string& path, int width, int height) const {
-  std::ofstream file(path);
-  if (!file) {
-    return Status::error(StatusCode::kIoError, "%s: cannot write the plot", path.c_str());
-  }
-  file << render(width, height);
-  if (!file) {
-    return Status::error(StatusCode::kIoError, "%s: error while writing", path.c_str());
-  }
-  return Status();
 }
 
 }  // namespace lcv

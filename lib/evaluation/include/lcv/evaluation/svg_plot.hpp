@@ -1,5 +1,6 @@
 // SvgPlot: line and point plots written as SVG by the project itself (no plotting dependency), for
 // the precision-recall curves, trajectories and the paper's figures. Offline tool: allocates.
+// render() returns the SVG text; the callers write it (atomically: lcv_eval, the demo).
 #pragma once
 
 #include <string>
@@ -27,7 +28,6 @@ class SvgPlot {
   void set_equal_aspect(bool equal) { equal_aspect_ = equal; }
 
   [[nodiscard]] std::string render(int width = 720, int height = 540) const;
-  Status write(const std::string& path, int width = 720, int height = 540) const;
 
  private:
   enum class Kind { kLine, kPoints, kSegments };
