@@ -25,6 +25,22 @@ constexpr std::uint32_t hash3(std::uint32_t a, std::uint32_t b, std::uint32_t c)
   return hash32(a ^ hash32(b ^ hash32(c + 0x9e3779b9U)));
 }
 
+// The ground maps' coarse texture: bilinear value noise 0..255 on a lattice of 8 texels.
+int ground_noise(std::uint32_t seed32, std::uint32_t ix, std::uint32_t iy) noexcept {
+  constexpr int kLattice = 8;
+  const std::uint32_t cx = ix / kLattice;
+  const std::uint32_t cy = iy / kLattice;
+  const int fx = static_cast<int>(ix % kLattice);
+  const int fy = static_cast<int>(iy % kLattice);
+  const int a = static_cast<int>(hash3(seed32, cx, cy) & 255U);
+  const int b = static_cast<int>(hash3(seed32, cx + 1U, cy) & 255U);
+  const int c = static_cast<int>(hash3(seed32, cx, cy + 1U) & 255U);
+  const int d = static_cast<int>(hash3(seed32, cx + 1U, cy + 1U) & 255U);
+  const int top = a * (kLattice - fx) + b * fx;
+  const int bottom = c * (kLattice - fx) + d * fx;
+  return (top * (kLattice - fy) + bottom * fy) / (kLattice * kLattice);
+}
+
 std::uint8_t clamp_byte(int value) noexcept {
   return static_cast<std::uint8_t>(std::clamp(value, 0, 255));
 }
@@ -805,20 +821,6 @@ void CampusWorld::generate_ground_along(const std::vector<std::uint8_t>& street,
   });
   // Values from the classes, with the grid world's noise.
   const auto seed32 = static_cast<std::uint32_t>(seed_ ^ (seed_ >> 32U));
-  constexpr int kLattice = 8;
-  auto coarse = [&](std::uint32_t ix, std::uint32_t iy) -> int {
-    const std::uint32_t cx = ix / kLattice;
-    const std::uint32_t cy = iy / kLattice;
-    const int fx = static_cast<int>(ix % kLattice);
-    const int fy = static_cast<int>(iy % kLattice);
-    const int a = static_cast<int>(hash3(seed32, cx, cy) & 255U);
-    const int b = static_cast<int>(hash3(seed32, cx + 1U, cy) & 255U);
-    const int c = static_cast<int>(hash3(seed32, cx, cy + 1U) & 255U);
-    const int d = static_cast<int>(hash3(seed32, cx + 1U, cy + 1U) & 255U);
-    const int top = a * (kLattice - fx) + b * fx;
-    const int bottom = c * (kLattice - fx) + d * fx;
-    return (top * (kLattice - fy) + bottom * fy) / (kLattice * kLattice);
-  };
   for (std::uint32_t iy = 0; iy < ground_height_; ++iy) {
     const double y = origin_y_ + (iy + 0.5) * texel;
     std::uint8_t* row = ground_.get() + std::size_t{iy} * ground_width_;
@@ -832,7 +834,7 @@ void CampusWorld::generate_ground_along(const std::vector<std::uint8_t>& street,
           value = 215 + fine;
           break;
         case 3:
-          value = 72 + (coarse(ix, iy) - 128) / 7 + fine;
+          value = 72 + (ground_noise(seed32, ix, iy) - 128) / 7 + fine;
           break;
         case 2:
           value = 175 + fine;
@@ -848,7 +850,7 @@ void CampusWorld::generate_ground_along(const std::vector<std::uint8_t>& street,
           break;
         }
         default:
-          value = 95 + (coarse(ix, iy) - 128) / 3 + fine;
+          value = 95 + (ground_noise(seed32, ix, iy) - 128) / 3 + fine;
           break;
       }
       row[ix] = clamp_byte(value);
@@ -1136,20 +1138,6 @@ void CampusWorld::generate_ground() {
   const double half = options_.street_half_width_metres;
   const double setback = options_.setback_metres;
   const auto seed32 = static_cast<std::uint32_t>(seed_ ^ (seed_ >> 32U));
-  constexpr int kLattice = 8;                                     // coarse noise lattice in texels
-  auto coarse = [&](std::uint32_t ix, std::uint32_t iy) -> int {  // bilinear value noise 0..255
-    const std::uint32_t cx = ix / kLattice;
-    const std::uint32_t cy = iy / kLattice;
-    const int fx = static_cast<int>(ix % kLattice);
-    const int fy = static_cast<int>(iy % kLattice);
-    const int a = static_cast<int>(hash3(seed32, cx, cy) & 255U);
-    const int b = static_cast<int>(hash3(seed32, cx + 1U, cy) & 255U);
-    const int c = static_cast<int>(hash3(seed32, cx, cy + 1U) & 255U);
-    const int d = static_cast<int>(hash3(seed32, cx + 1U, cy + 1U) & 255U);
-    const int top = a * (kLattice - fx) + b * fx;
-    const int bottom = c * (kLattice - fx) + d * fx;
-    return (top * (kLattice - fy) + bottom * fy) / (kLattice * kLattice);
-  };
   for (std::uint32_t iy = 0; iy < ground_height_; ++iy) {
     const double y = origin_y_ + (iy + 0.5) * texel;
     const int j = std::clamp(static_cast<int>(std::lround(y / block_)), 0, blocks_y_);
@@ -1165,7 +1153,7 @@ void CampusWorld::generate_ground() {
       const int fine = static_cast<int>(h & 15U) - 8;
       int value;
       if (a < half || b < half) {
-        value = 72 + (coarse(ix, iy) - 128) / 7 + fine;
+        value = 72 + (ground_noise(seed32, ix, iy) - 128) / 7 + fine;
         const bool on_vertical = a < half;
         const bool on_horizontal = b < half;
         // Dashed centre line (3 m dash, 3 m gap), not inside the crossing or its crosswalks.
@@ -1198,7 +1186,7 @@ void CampusWorld::generate_ground() {
                   static_cast<std::uint32_t>(static_cast<int>(sy) + 100000));
         value = joint ? 95 + fine : 132 + static_cast<int>(slab % 33U) - 16 + fine / 2;
       } else {
-        value = 95 + (coarse(ix, iy) - 128) / 3 + fine;  // courtyards
+        value = 95 + (ground_noise(seed32, ix, iy) - 128) / 3 + fine;  // courtyards
       }
       row[ix] = clamp_byte(value);
     }

@@ -51,8 +51,11 @@ Status read_figure_t_csv(const std::string& path, std::vector<FigureTRow>* rows)
     std::string field;
     for (std::size_t f = 0; f < 6; ++f) {
       char* end = nullptr;
-      if (!std::getline(fields, field, ',') || field.empty() ||
-          (values[f] = std::strtod(field.c_str(), &end), end != field.c_str() + field.size())) {
+      const bool read = std::getline(fields, field, ',') && !field.empty();
+      if (read) {
+        values[f] = std::strtod(field.c_str(), &end);
+      }
+      if (!read || end != field.c_str() + field.size()) {
         return Status::error(StatusCode::kParseError, "%s:%zu: field %s: expected a number",
                              path.c_str(), line_number, kFields[f]);
       }
@@ -71,12 +74,14 @@ SvgPlot figure_t_plot(const NamedFigureT& uniform_baseline, const std::vector<Na
                "hypothesis trajectory error (m)", "success ratio");
   double x_min = 0.0, x_max = 1.0;  // of the guided lines: the baseline spans the same
   bool any = false;
+  double highest = 0.0;  // of everything drawn: the y range
   for (std::size_t g = 0; g < guided.size(); ++g) {
     std::vector<double> x, y;
     for (const FigureTRow& row : guided[g].rows) {
       if (row.ts_draws >= minimum_ts_draws && row.ts_draws > 0) {
         x.push_back(bin_position(row));
         y.push_back(row.ts_success_ratio);
+        highest = std::max(highest, row.ts_success_ratio);
       }
     }
     if (x.empty()) {
@@ -87,18 +92,10 @@ SvgPlot figure_t_plot(const NamedFigureT& uniform_baseline, const std::vector<Na
     any = true;
     plot.add_line(guided[g].name, x, y, kColours[g % kColourCount], 2.0);
   }
-  double highest = 0.0;
   if (!uniform_baseline.rows.empty()) {
     const double ratio = uniform_baseline.rows.front().all_success_ratio;
     plot.add_line(uniform_baseline.name, {x_min, x_max}, {ratio, ratio}, "#7f7f7f", 1.5);
-    highest = ratio;
-  }
-  for (const NamedFigureT& run : guided) {
-    for (const FigureTRow& row : run.rows) {
-      if (row.ts_draws >= minimum_ts_draws && row.ts_draws > 0) {
-        highest = std::max(highest, row.ts_success_ratio);
-      }
-    }
+    highest = std::max(highest, ratio);
   }
   plot.set_range(0, x_max, 0, highest > 0 ? std::min(1.0, 1.1 * highest) : 1.0);
   return plot;
