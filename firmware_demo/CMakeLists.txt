@@ -35,10 +35,11 @@ endif()
 if(LCV_BUILD_TESTS)
   set(demo_check ${PROJECT_SOURCE_DIR}/tests/firmware_demo/check_demo.cmake)
   # Under the sanitizers and qemu (10-30x slower) the runs are shorter: the checks are about the
-  # outputs and the report's keys, which 60 frames exercise as well as 150.
+  # outputs and the report's keys, which 30 frames exercise as well as 150 (under qemu the 60-frame
+  # campus run was the second-longest test, 108 s).
   if(LCV_SANITIZE OR CMAKE_CROSSCOMPILING)
-    set(demo_sim_frames 60)
-    set(demo_euroc_frames 40)
+    set(demo_sim_frames 30)
+    set(demo_euroc_frames 20)
   else()
     set(demo_sim_frames 150)
     set(demo_euroc_frames 95)

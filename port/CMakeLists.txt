@@ -6,6 +6,7 @@
 #   replay/  lcv::port_replay  KITTI odometry, EuRoC, a folder of raw frames
 #   sim/     lcv::port_sim     the software-in-the-loop campus camera
 # lib/ never includes port/; port/ may use lib/ (Status, RawFrame, the campus route).
+lcv_ubsan_full()  # every UBSan check in the asan build (cmake/LcvCompilerOptions.cmake)
 add_library(lcv_port STATIC
   linux/monotonic_clock.cpp linux/log.cpp linux/sd_notify.cpp linux/futex.cpp
   linux/frame_mailbox.cpp linux/capture_thread.cpp linux/realtime.cpp linux/durable_file.cpp

@@ -2,6 +2,7 @@
 # camera calibration (YAML through lcv/core/yaml.hpp, lcv's layout and EuRoC's sensor.yaml), and
 # stereo rectification (maps from calib3d, applied by lcv's own fixed-point lookup table).
 # Depends on lcv::core, OpenCV core and calib3d (init only), Eigen.
+lcv_ubsan_full()  # every UBSan check in the asan build (cmake/LcvCompilerOptions.cmake)
 lcv_add_module(capture
   SOURCES
     src/calibration.cpp

@@ -2,6 +2,7 @@
 # (RingBuffer, StaticVector, BitSet/BitMatrix, Arena), the deterministic generator Pcg32, YAML
 # configuration, the OpenCV runtime settings, CRC-32 / FNV-1a and the record file (checkpoint)
 # format. Depends on OpenCV core only.
+lcv_ubsan_full()  # every UBSan check in the asan build (cmake/LcvCompilerOptions.cmake)
 lcv_add_module(core
   SOURCES
     src/arena.cpp

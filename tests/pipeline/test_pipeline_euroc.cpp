@@ -124,16 +124,25 @@ class PipelineEuroc : public ::testing::Test {
 };
 
 TEST_F(PipelineEuroc, RunsEndToEndWithKVerificationsAndNoAllocationsOutsideOrb) {
+#if defined(LCV_SHORT_SIMULATION)
+  // Under the sanitizers and qemu-aarch64 (95 frames took 179 s under qemu): the first 32 frames,
+  // with pairs 5 mm of travel apart already non-trivial, as in SameFramesSameDecisions.
+  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 32);
+  const double minimum_travel_m = 0.005;
+#else
+  const std::size_t frames = frames_.planar.size();
+  const double minimum_travel_m = 0.02;
+#endif
   std::uint64_t ticks = 0;
   Pipeline pipeline;
-  const Status initialised = pipeline.init(euroc_options(root_, &ticks));
+  const Status initialised = pipeline.init(euroc_options(root_, &ticks, minimum_travel_m));
   ASSERT_TRUE(initialised.ok()) << initialised.message();
   const std::size_t k = pipeline.config().sampler_options.pairs_per_frame;
   std::uint64_t verifications = 0;
   std::size_t frames_with_k = 0;
   std::size_t frames_short_with_pool = 0;  // fewer than K while unverified pairs were left
   std::size_t valid_odometry = 0;
-  for (std::size_t f = 0; f < frames_.planar.size(); ++f) {
+  for (std::size_t f = 0; f < frames; ++f) {
     FrameResult result;
     const Status status = pipeline.process(planar_frame(frames_, f), &result);
     ASSERT_TRUE(status.ok()) << status.message();
@@ -150,16 +159,16 @@ TEST_F(PipelineEuroc, RunsEndToEndWithKVerificationsAndNoAllocationsOutsideOrb) 
     valid_odometry += result.odometry == OdometryStatus::kValid ? 1U : 0U;
     EXPECT_GE(result.features, 300U) << f;
   }
-  EXPECT_EQ(pipeline.frame_count(), frames_.planar.size());
+  EXPECT_EQ(pipeline.frame_count(), frames);
   EXPECT_EQ(pipeline.statistics().corrupt_frames, 0U);
-  EXPECT_GE(valid_odometry, frames_.planar.size() - 5);  // the first frame has no motion
+  EXPECT_GE(valid_odometry, frames - 5);  // the first frame has no motion
   EXPECT_EQ(verifications, pipeline.sampler().statistics().verifications);
   EXPECT_EQ(frames_short_with_pool, 0U);
   EXPECT_EQ(pipeline.sampler().statistics().unavailable_draws, 0U);
-  // Once the camera has moved 2 cm, every frame has unverified constraints: exactly K.
-  EXPECT_GE(frames_with_k, frames_.planar.size() / 3);
+  // Once the camera has moved minimum_travel_m, every frame has unverified constraints: exactly K.
+  EXPECT_GE(frames_with_k, frames / 3);
   EXPECT_EQ(pipeline.last_step().verification_count, k);
-  EXPECT_GT(pipeline.travelled(pipeline.frame_count() - 1), 0.03);
+  EXPECT_GT(pipeline.travelled(pipeline.frame_count() - 1), 1.5 * minimum_travel_m);
   EXPECT_LT(pipeline.travelled(pipeline.frame_count() - 1), 10.0);
 
   // Every stage ran and was timed; only the odometry stage (OpenCV's ORB) allocates.
@@ -169,7 +178,7 @@ TEST_F(PipelineEuroc, RunsEndToEndWithKVerificationsAndNoAllocationsOutsideOrb) 
         PipelineStage::kPlaceRecognition, PipelineStage::kSampling, PipelineStage::kMap,
         PipelineStage::kFrame}) {
     const auto s = static_cast<std::size_t>(stage);
-    EXPECT_EQ(timing.count(s), frames_.planar.size()) << pipeline_stage_name(stage);
+    EXPECT_EQ(timing.count(s), frames) << pipeline_stage_name(stage);
     if (stage != PipelineStage::kOdometry && stage != PipelineStage::kFrame) {
       EXPECT_EQ(timing.allocations(s), 0U) << pipeline_stage_name(stage);
     }
