@@ -203,6 +203,10 @@ TEST(GuidedSampler, ADrawMayUseTheBlocksItsFrameLeftWithinTheFramesBound) {
       const std::uint64_t draws = sampler.statistics().trajectory_draws - draws_before;
       draws_before = sampler.statistics().trajectory_draws;
       ASSERT_LE(report.blocks_probed, 2 * options.pairs_per_frame * options.probe_limit);
+      // Each draw reads at most one block beyond those it probes (the pipelined look-ahead),
+      // the bound lib/pipeline/work_counters.cpp gives constraints_scanned.
+      ASSERT_LE(report.constraints_scanned,
+                (report.blocks_probed + draws) * (2 * options.candidates_per_frame + 1));
       if (report.blocks_probed > draws * options.probe_limit) {
         ++frames_beyond;
       }

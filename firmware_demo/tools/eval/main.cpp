@@ -24,6 +24,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -381,10 +382,14 @@ int check_digest(const Arguments& arguments, const lcv::EvaluationReport& report
   }
   const std::string text = lcv::evaluation_digest_text(report);
   if (!arguments.digest.empty()) {
-    std::FILE* file = std::fopen(arguments.digest.c_str(), "w");
-    if (file == nullptr || std::fputs(text.c_str(), file) < 0 || std::fclose(file) != 0) {
-      std::fprintf(stderr, "lcv_eval: cannot write %s: %s\n", arguments.digest.c_str(),
-                   std::strerror(errno));
+    // Atomically (temporary file, fsync, rename): a failed write keeps the old digest.
+    lcv::port::OutputFile file(arguments.digest);
+    if (file.get() != nullptr) {
+      std::fputs(text.c_str(), file.get());
+    }
+    const lcv::Status written = file.commit();
+    if (!written.ok()) {
+      std::fprintf(stderr, "lcv_eval: %s\n", written.message());
       return 1;
     }
   }
@@ -467,23 +472,25 @@ int main(int argc, char** argv) {
     };
   }
   hooks.warning = [](const char* message) { std::fprintf(stderr, "lcv_eval: %s\n", message); };
-  std::FILE* digest_lines = nullptr;
+  // --digest-lines: into memory during the run, then atomically (temporary file, fsync, rename).
+  std::unique_ptr<lcv::port::OutputFile> digest_lines;
   if (!arguments.digest_lines.empty()) {
-    digest_lines = std::fopen(arguments.digest_lines.c_str(), "w");
-    if (digest_lines == nullptr) {
-      std::fprintf(stderr, "lcv_eval: cannot write %s: %s\n", arguments.digest_lines.c_str(),
-                   std::strerror(errno));
+    digest_lines = std::make_unique<lcv::port::OutputFile>(arguments.digest_lines);
+    if (digest_lines->get() == nullptr) {
+      std::fprintf(stderr, "lcv_eval: %s\n", digest_lines->open_status().message());
       return 1;
     }
     hooks.digest_sink = print_digest_line;
-    hooks.digest_context = digest_lines;
+    hooks.digest_context = digest_lines->get();
   }
 
   const lcv::Result<lcv::EvaluationReport> report = lcv::run_evaluation(*route, options, hooks);
-  if (digest_lines != nullptr && std::fclose(digest_lines) != 0) {
-    std::fprintf(stderr, "lcv_eval: cannot write %s: %s\n", arguments.digest_lines.c_str(),
-                 std::strerror(errno));
-    return 1;
+  if (digest_lines != nullptr) {
+    const lcv::Status written = digest_lines->commit();
+    if (!written.ok()) {
+      std::fprintf(stderr, "lcv_eval: %s\n", written.message());
+      return 1;
+    }
   }
   if (!report_status(report.status()) ||
       !report_status(lcv::write_evaluation_summary(*report, stdout, "the standard output"))) {

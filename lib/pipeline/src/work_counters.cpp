@@ -110,7 +110,10 @@ void WorkCounters::init(const PipelineConfig& config, int cycle_iterations,
   bound_[at(WorkCounter::kConstraintsAdded)] = n_t;
   bound_[at(WorkCounter::kConstraintsHeld)] = sampler.constraint_capacity;
   bound_[at(WorkCounter::kBlocksProbed)] = probes;
-  bound_[at(WorkCounter::kConstraintsScanned)] = probes * (2U * n_t + 1U);
+  // A TS draw collects the block after the one it examines (guided_sampler.cpp, the pipelined
+  // draw_trajectory): a draw that finds its constraint has read one block more than it probed,
+  // and a frame makes at most 2K draws. (lcv_bench_wcet found 65 044 > 640 x 101.)
+  bound_[at(WorkCounter::kConstraintsScanned)] = (probes + 2U * k) * (2U * n_t + 1U);
   bound_[at(WorkCounter::kConsistencyChecks)] = probes * (2U * n_t + 1U);
   bound_[at(WorkCounter::kWeightChecks)] = sampler.weight_checks_per_frame;
   bound_[at(WorkCounter::kVerifications)] = k;

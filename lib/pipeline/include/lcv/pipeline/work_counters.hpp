@@ -28,7 +28,8 @@
 //   sampling           constraints_added   (<= N_t)
 //                      constraints_held    (<= constraint_capacity: the ring is full)
 //                      blocks_probed       TS blocks + NS probes (<= 2 K probe_limit)
-//                      constraints_scanned (<= 2 K probe_limit (2 N_t + 1))
+//                      constraints_scanned (<= (2 K probe_limit + 2 K) (2 N_t + 1): a TS
+//                                          draw reads one block ahead of those it probes)
 //                      consistency_checks  (<= 2 K probe_limit (2 N_t + 1))
 //                      weight_checks       (<= weight_checks_per_frame)
 //   verification       verifications       per frame (<= K; N_t for the exhaustive baseline)
