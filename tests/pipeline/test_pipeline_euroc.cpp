@@ -119,20 +119,29 @@ class PipelineEuroc : public ::testing::Test {
     LCV_SKIP_IF_NO_DATA(root_ + "/cam0/data.csv");
     ASSERT_TRUE(load_euroc(root_, &frames_));
   }
+  // How much of the excerpt a test drives. Host: every frame, pairs under 2 cm of travel trivial.
+  // Under the sanitizers and qemu-aarch64 (LCV_SHORT_SIMULATION, tests/pipeline/CMakeLists.txt;
+  // most of a frame there is emulated verification and OpenCV's ORB): the first `short_frames`,
+  // with pairs 5 mm apart already non-trivial so that these frames verify too.
+  struct Drive {
+    std::size_t frames = 0;
+    double minimum_travel_m = 0.0;
+  };
+  [[nodiscard]] Drive drive(std::size_t short_frames) const {
+#if defined(LCV_SHORT_SIMULATION)
+    return {std::min(frames_.planar.size(), short_frames), 0.005};
+#else
+    static_cast<void>(short_frames);
+    return {frames_.planar.size(), 0.02};
+#endif
+  }
   std::string root_;
   EurocFrames frames_;
 };
 
 TEST_F(PipelineEuroc, RunsEndToEndWithKVerificationsAndNoAllocationsOutsideOrb) {
-#if defined(LCV_SHORT_SIMULATION)
-  // Under the sanitizers and qemu-aarch64 (95 frames took 179 s under qemu): the first 32 frames,
-  // with pairs 5 mm of travel apart already non-trivial, as in SameFramesSameDecisions.
-  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 32);
-  const double minimum_travel_m = 0.005;
-#else
-  const std::size_t frames = frames_.planar.size();
-  const double minimum_travel_m = 0.02;
-#endif
+  // Short: 32 frames (the whole 95 took 179 s under qemu).
+  const auto [frames, minimum_travel_m] = drive(32);
   std::uint64_t ticks = 0;
   Pipeline pipeline;
   const Status initialised = pipeline.init(euroc_options(root_, &ticks, minimum_travel_m));
@@ -217,16 +226,8 @@ TEST_F(PipelineEuroc, CorruptFrameIsCountedAndSkipped) {
 TEST_F(PipelineEuroc, SameFramesSameDecisions) {
   std::vector<std::uint32_t> inliers[2];
   std::vector<double> x[2];
-#if defined(LCV_SHORT_SIMULATION)
-  // Under the sanitizers and qemu-aarch64 (two runs of 50 frames took 350 s under qemu, most of it
-  // OpenCV's ORB in emulated fused multiply-adds): the first 24 frames, with pairs 5 mm of travel
-  // apart already non-trivial so that these frames verify too.
-  const std::size_t frames = std::min<std::size_t>(frames_.planar.size(), 24);
-  const double minimum_travel_m = 0.005;
-#else
-  const std::size_t frames = frames_.planar.size();
-  const double minimum_travel_m = 0.02;
-#endif
+  // Short: 24 frames (two runs of 50 took 350 s under qemu).
+  const auto [frames, minimum_travel_m] = drive(24);
   for (int run = 0; run < 2; ++run) {
     std::uint64_t ticks = 0;
     Pipeline pipeline;
