@@ -237,6 +237,98 @@ TEST(FastOrb, SameImageGivesIdenticalFeaturesAndTheGoldenDigest) {
   EXPECT_EQ(hash, 0x915f5975bb996974ULL);
 }
 
+// FAST-9 by its definition, one pixel at a time (the reference of the extractor's vectorised
+// detection): the SAD score over the polarity of an arc of 9 contiguous circle pixels brighter than
+// c + t or darker than c - t, 0 without one; compass survivors counted as the extractor counts its
+// full tests; 3x3 non-maximum suppression with the extractor's tie rule.
+struct ReferenceFast {
+  std::uint64_t compass = 0;
+  std::uint64_t corners = 0;
+};
+
+ReferenceFast reference_fast(const cv::Mat& image, int border, int threshold) {
+  static constexpr int kCircle[16][2] = {{0, 3},  {1, 3},  {2, 2},  {3, 1},   {3, 0},   {3, -1},
+                                         {2, -2}, {1, -3}, {0, -3}, {-1, -3}, {-2, -2}, {-3, -1},
+                                         {-3, 0}, {-3, 1}, {-2, 2}, {-1, 3}};
+  ReferenceFast result;
+  cv::Mat scores(image.rows, image.cols, CV_32SC1, cv::Scalar(0));
+  for (int y = border; y < image.rows - border; ++y) {
+    for (int x = border; x < image.cols - border; ++x) {
+      const int c = image.at<std::uint8_t>(y, x);
+      int v[16];
+      for (int i = 0; i < 16; ++i) {
+        v[i] = image.at<std::uint8_t>(y + kCircle[i][1], x + kCircle[i][0]);
+      }
+      const bool compass_bright = (v[0] > c + threshold || v[8] > c + threshold) &&
+                                  (v[4] > c + threshold || v[12] > c + threshold);
+      const bool compass_dark = (v[0] < c - threshold || v[8] < c - threshold) &&
+                                (v[4] < c - threshold || v[12] < c - threshold);
+      result.compass += compass_bright || compass_dark ? 1U : 0U;
+      for (const int polarity : {1, -1}) {
+        bool arc = false;
+        for (int start = 0; start < 16 && !arc; ++start) {
+          int run = 0;
+          while (run < 9 && polarity * (v[(start + run) % 16] - c) > threshold) {
+            ++run;
+          }
+          arc = run == 9;
+        }
+        if (arc) {
+          int sum = 0;
+          for (int i = 0; i < 16; ++i) {
+            sum += std::max(0, polarity * (v[i] - c) - threshold);
+          }
+          scores.at<std::int32_t>(y, x) = sum;
+          break;
+        }
+      }
+    }
+  }
+  for (int y = border; y < image.rows - border; ++y) {
+    for (int x = border; x < image.cols - border; ++x) {
+      const int s = scores.at<std::int32_t>(y, x);
+      auto at = [&scores](int row, int column) { return scores.at<std::int32_t>(row, column); };
+      if (s > 0 && s > at(y, x - 1) && s >= at(y, x + 1) && s > at(y - 1, x - 1) &&
+          s > at(y - 1, x) && s > at(y - 1, x + 1) && s >= at(y + 1, x - 1) && s >= at(y + 1, x) &&
+          s >= at(y + 1, x + 1)) {
+        ++result.corners;
+      }
+    }
+  }
+  return result;
+}
+
+TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
+  // Noise puts a compass survivor in nearly every 16-pixel block (the vectorised full test); the
+  // synthetic scene has few per block (the scalar one). Both must give FAST-9 by its definition.
+  OrbOptions options = own_options(640, 480);
+  options.pyramid_levels = 1;
+  FastOrbExtractor extractor;
+  ASSERT_TRUE(extractor.init(options).ok());
+  FeatureSet features;
+  ASSERT_TRUE(features.init(500).ok());
+  const int border = static_cast<int>(std::max(options.edge_threshold, 21U));
+  for (const cv::Mat& image : {noise_image(640, 480), synthetic_scene(640, 480, 3)}) {
+    ASSERT_TRUE(extractor.extract(image, &features).ok());
+    const ReferenceFast reference =
+        reference_fast(image, border, static_cast<int>(options.fast_threshold));
+    EXPECT_EQ(extractor.last_work().full_tests, reference.compass);
+    EXPECT_EQ(extractor.last_work().corners, reference.corners);
+    std::printf("compass survivors %llu, corners %llu\n",
+                static_cast<unsigned long long>(reference.compass),
+                static_cast<unsigned long long>(reference.corners));
+  }
+  // The features of noise on the full pyramid: committed when the detection was scalar only (a
+  // vectorised path may change the speed, never a feature).
+  FastOrbExtractor full;
+  ASSERT_TRUE(full.init(own_options(640, 480)).ok());
+  ASSERT_TRUE(full.extract(noise_image(640, 480), &features).ok());
+  const std::uint64_t hash = digest(features);
+  std::printf("noise: features %u, digest %016llx\n", features.count(),
+              static_cast<unsigned long long>(hash));
+  EXPECT_EQ(hash, 0x919a6c689442c8e9ULL);
+}
+
 TEST(FastOrb, NoAllocationPerCallOnARealImage) {
   cv::Mat image;
   if (!read_image(euroc_loop_image("left_img_0.pgm"), &image)) {

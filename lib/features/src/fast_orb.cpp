@@ -59,6 +59,129 @@ Words8 load8w(const std::uint16_t* p) noexcept {
   return v;
 }
 
+// The vector code below reinterprets byte pairs as 16-bit lanes: little-endian targets only
+// (x86-64, aarch64 Linux).
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "fast_orb.cpp assumes little-endian");
+
+// Bytes 0..7 (low) or 8..15 (high) of a and b interleaved: with b = 0, the bytes of a widened to
+// 16 bits (punpcklbw / zip1 and their high counterparts); with b a second byte, a + 256 b.
+Words8 interleave_low(Bytes16 a, Bytes16 b) noexcept {
+  return reinterpret_cast<Words8>(
+      __builtin_shufflevector(a, b, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23));
+}
+Words8 interleave_high(Bytes16 a, Bytes16 b) noexcept {
+  return reinterpret_cast<Words8>(
+      __builtin_shufflevector(a, b, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
+}
+Words8 rotate_right(Words8 v, int shift) noexcept {
+  return (v >> shift) | (v << (16 - shift));
+}
+// Lane k of the result is nonzero iff the 16-bit circular mask has 9 contiguous set bits (the
+// rotations give bit j = mask bits j .. j + 8 modulo 16): has_arc_of_nine() per lane.
+Words8 arcs_of_nine(Words8 mask) noexcept {
+  Words8 run = mask & rotate_right(mask, 1);  // 2 in a row
+  run &= rotate_right(run, 2);                // 4
+  run &= rotate_right(run, 4);                // 8
+  return run & rotate_right(mask, 8);         // 9
+}
+
+// Bytes of 0xFF or 0 to 8 bits: keep bit k of byte k, and the multiplication adds the 8 bytes
+// into the top one (distinct bits: no carry).
+std::uint32_t byte_mask(std::uint64_t bytes) noexcept {
+  return static_cast<std::uint32_t>(((bytes & 0x8040201008040201ULL) * 0x0101010101010101ULL) >>
+                                    56U);
+}
+
+// The full FAST test of the 16 pixels centre[0..15] at once: writes what the scalar full test
+// returns for each (the SAD score over the arc's polarity, 0 without an arc of 9) to scores[0..15]
+// and returns a bit per lane with a nonzero score. `high` and `low` are c + t and c - t saturated
+// to [0, 255]: v > high and v < low decide exactly as in int (c + t > 255 admits no brighter
+// pixel, c - t < 0 no darker one), and v - high, low - v are exact where they count. Sums are at
+// most 16 * 255 = 4080: no 16-bit lane can overflow. Integer lanes only: identical on every
+// target. A first pass builds the circle masks (8 bits per byte lane, two bytes per pixel) and
+// tests the arcs; only a block with an arc pays for the sums.
+std::uint32_t full_test16(const std::uint8_t* centre, const std::ptrdiff_t* circle, Bytes16 high,
+                          Bytes16 low, std::uint16_t* scores) noexcept {
+  Bytes16 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8
+  Bytes16 dark_bits[2] = {};
+  for (int i = 0; i < 16; ++i) {
+    const Bytes16 v = load16(centre + circle[i]);
+    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
+    bright_bits[i / 8] |= reinterpret_cast<Bytes16>(v > high) & bit;
+    dark_bits[i / 8] |= reinterpret_cast<Bytes16>(v < low) & bit;
+  }
+  const Words8 zero = {};
+  const Words8 bright_arc_low = reinterpret_cast<Words8>(
+      arcs_of_nine(interleave_low(bright_bits[0], bright_bits[1])) != zero);
+  const Words8 bright_arc_high = reinterpret_cast<Words8>(
+      arcs_of_nine(interleave_high(bright_bits[0], bright_bits[1])) != zero);
+  const Words8 dark_arc_low =
+      reinterpret_cast<Words8>(arcs_of_nine(interleave_low(dark_bits[0], dark_bits[1])) != zero);
+  const Words8 dark_arc_high =
+      reinterpret_cast<Words8>(arcs_of_nine(interleave_high(dark_bits[0], dark_bits[1])) != zero);
+  const Words8 any = bright_arc_low | bright_arc_high | dark_arc_low | dark_arc_high;
+  std::uint64_t any_halves[2];
+  std::memcpy(any_halves, &any, sizeof(any_halves));
+  if ((any_halves[0] | any_halves[1]) == 0) {
+    std::memset(scores, 0, 16 * sizeof(std::uint16_t));
+    return 0;
+  }
+  Words8 bright_low = {};
+  Words8 bright_high = {};
+  Words8 dark_low = {};
+  Words8 dark_high = {};
+  const Bytes16 zero_bytes = {};
+  for (int i = 0; i < 16; ++i) {
+    const Bytes16 v = load16(centre + circle[i]);
+    const Bytes16 above = (v - high) & reinterpret_cast<Bytes16>(v > high);
+    const Bytes16 below = (low - v) & reinterpret_cast<Bytes16>(v < low);
+    bright_low += interleave_low(above, zero_bytes);
+    bright_high += interleave_high(above, zero_bytes);
+    dark_low += interleave_low(below, zero_bytes);
+    dark_high += interleave_high(below, zero_bytes);
+  }
+  const Words8 score_low = (bright_low & bright_arc_low) | (dark_low & dark_arc_low);
+  const Words8 score_high = (bright_high & bright_arc_high) | (dark_high & dark_arc_high);
+  std::memcpy(scores, &score_low, sizeof(score_low));
+  std::memcpy(scores + 8, &score_high, sizeof(score_high));
+  // One byte per lane (the low bytes of the 16-bit arc masks), then a bit per lane.
+  const Bytes16 lanes =
+      __builtin_shufflevector(reinterpret_cast<Bytes16>(bright_arc_low | dark_arc_low),
+                              reinterpret_cast<Bytes16>(bright_arc_high | dark_arc_high), 0, 2, 4,
+                              6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  std::uint64_t halves[2];
+  std::memcpy(halves, &lanes, sizeof(halves));
+  return byte_mask(halves[0]) | (byte_mask(halves[1]) << 8U);
+}
+
+// 3x3 non-maximum suppression of the 16 scores middle[0..15] (rows above and below, columns -1 and
+// +1 read): bit k set iff middle[k] is strictly larger than its neighbours above and to the left
+// and at least as large as those below and to the right (score 0 is never a maximum).
+std::uint32_t suppress16(const std::uint16_t* middle, const std::uint16_t* above,
+                         const std::uint16_t* below) noexcept {
+  Words8 masks[2];
+  for (int half = 0; half < 2; ++half) {
+    const int o = 8 * half;
+    const Words8 s = load8w(middle + o);
+    masks[half] = reinterpret_cast<Words8>(
+        (s > load8w(middle + o - 1)) & (s >= load8w(middle + o + 1)) & (s > load8w(above + o - 1)) &
+        (s > load8w(above + o)) & (s > load8w(above + o + 1)) & (s >= load8w(below + o - 1)) &
+        (s >= load8w(below + o)) & (s >= load8w(below + o + 1)));
+  }
+  const Bytes16 lanes = __builtin_shufflevector(reinterpret_cast<Bytes16>(masks[0]),
+                                                reinterpret_cast<Bytes16>(masks[1]), 0, 2, 4, 6, 8,
+                                                10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  std::uint64_t halves[2];
+  std::memcpy(halves, &lanes, sizeof(halves));
+  return byte_mask(halves[0]) | (byte_mask(halves[1]) << 8U);
+}
+
+// A row with at least one corner per this many columns is suppressed 16 columns at a time.
+constexpr std::uint32_t kVectorSuppressionShare = 24;
+
+// Below this many compass survivors in a 16-pixel block the scalar full test is cheaper.
+constexpr int kVectorFullTestMinimum = 3;
+
 constexpr std::uint32_t kResizeBits = 11;  // bilinear weights in [0, 2048]
 constexpr std::uint32_t kResizeOne = 1U << kResizeBits;
 constexpr int kHarrisRadius = 3;            // 7x7 window, ORB's block size
@@ -567,6 +690,22 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
         const Bytes16 flags = reinterpret_cast<Bytes16>(bright | dark);
         std::uint64_t halves[2];
         std::memcpy(halves, &flags, sizeof(halves));
+        const int flagged = (__builtin_popcountll(halves[0]) + __builtin_popcountll(halves[1])) / 8;
+        if (flagged >= kVectorFullTestMinimum) {
+          // Dense block: all 16 full tests at once (a pixel that failed the compass test has no
+          // arc of 9, so its lane scores 0 as the scalar path would not test it at all).
+          full_tests += static_cast<std::uint64_t>(flagged);
+          std::uint32_t nonzero = full_test16(p + x, circle, high, low, current + x);
+          while (nonzero != 0) {
+            const auto lane = static_cast<std::uint32_t>(__builtin_ctz(nonzero));
+            nonzero &= nonzero - 1U;
+            current_corners[found++] = static_cast<std::uint16_t>(x + lane);
+          }
+          continue;
+        }
+        if (flagged == 0) {
+          continue;
+        }
         for (std::uint32_t half = 0; half < 2U; ++half) {
           std::uint64_t bits = halves[half];  // 0xFF per flagged pixel, in pixel order
           while (bits != 0) {
@@ -616,14 +755,30 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
     const std::uint16_t* const middle_corners = corner_columns + std::size_t{middle_slot} * width;
     const std::uint32_t cell_row =
         static_cast<std::uint32_t>(std::uint64_t{row - b} * rows / region_height) * columns;
-    for (std::uint32_t k = 0; k < corner_counts[middle_slot]; ++k) {
-      const std::uint32_t x = middle_corners[k];
-      const std::uint16_t s = middle[x];
-      if (s > middle[x - 1] && s >= middle[x + 1] && s > above[x - 1] && s > above[x] &&
-          s > above[x + 1] && s >= below[x - 1] && s >= below[x] && s >= below[x + 1]) {
-        ++corners;
-        insert(cell_row + column_cell_[x - b],
-               (std::uint64_t{s} << 40U) | (std::uint64_t{row} << 20U) | x);
+    if (corner_counts[middle_slot] * kVectorSuppressionShare >= region_width) {
+      // A dense row: the suppression of 16 columns at once (the same comparisons; a column
+      // without a corner has score 0 and is never a maximum as 0 > left fails), in column order
+      // as the corner list is, so the heaps receive the same corners in the same order.
+      for (std::uint32_t x = b; x < end; x += 16U) {
+        std::uint32_t maxima = suppress16(middle + x, above + x, below + x);
+        while (maxima != 0) {
+          const std::uint32_t column = x + static_cast<std::uint32_t>(__builtin_ctz(maxima));
+          maxima &= maxima - 1U;
+          ++corners;
+          insert(cell_row + column_cell_[column - b],
+                 (std::uint64_t{middle[column]} << 40U) | (std::uint64_t{row} << 20U) | column);
+        }
+      }
+    } else {
+      for (std::uint32_t k = 0; k < corner_counts[middle_slot]; ++k) {
+        const std::uint32_t x = middle_corners[k];
+        const std::uint16_t s = middle[x];
+        if (s > middle[x - 1] && s >= middle[x + 1] && s > above[x - 1] && s > above[x] &&
+            s > above[x + 1] && s >= below[x - 1] && s >= below[x] && s >= below[x + 1]) {
+          ++corners;
+          insert(cell_row + column_cell_[x - b],
+                 (std::uint64_t{s} << 40U) | (std::uint64_t{row} << 20U) | x);
+        }
       }
     }
   }
