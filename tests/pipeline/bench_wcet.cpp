@@ -13,7 +13,12 @@
 //   {"stages": {"<name>": {"p50": ms, "p99": ms, "max": ms, "work_max": n, "work_bound": n}, ...},
 //    "work": {"<counter>": [max, bound], ...}, "clock": ..., "frame_ms_max": ..., "deadline_ms":
 //    ..., "deadline_misses": ..., "frames": ..., "allocations_after_init": ...,
+//    "per_frame_path_allocations": ..., "map_worker_allocations": ...,
 //    "allocations_outside_odometry": ...}
+// allocations_after_init counts every allocation after init on this thread, which here also runs
+// the map's work (no map thread): it is per_frame_path_allocations (the frame stage: odometry to
+// map input) + map_worker_allocations (the solver's re-analyses, the demo's
+// map_thread_allocations).
 // Stages without a work counter (decode, frame) carry no work keys. The percentiles cover every
 // frame, the warm-up included (the stores fill in the first frame_store.capacity frames).
 // Builds in every preset (no Ceres, no Google Benchmark) so that the board can run it.
@@ -197,6 +202,12 @@ int main(int argc, char** argv) {
   const std::size_t odometry_stage = static_cast<std::size_t>(lcv::PipelineStage::kOdometry);
   const std::uint64_t outside_odometry =
       timing.allocations(frame_stage) - timing.allocations(odometry_stage);
+  // The map's work runs on this thread here (no map thread): its re-analyses are the map
+  // worker's allocations (the demo's map_thread_allocations), counted by the online map, not
+  // the per-frame path's (the frame stage's count, which excludes them).
+  const lcv::OnlineMapStatistics map_statistics = pipeline.online_map().statistics();
+  const std::uint64_t map_worker_allocations = map_statistics.worker_allocations;
+  const std::uint64_t per_frame_allocations = timing.allocations(frame_stage);
 
   std::string json = "{\"stages\": {";
   char buffer[768];
@@ -235,7 +246,8 @@ int main(int argc, char** argv) {
                 "}, \"clock\": \"%s\", \"frame_ms_max\": %.3f, \"deadline_ms\": %.1f, "
                 "\"deadline_misses\": %llu, "
                 "\"frame_budget_overruns\": %llu, \"frames\": %u, \"allocations_after_init\": "
-                "%llu, \"allocations_outside_odometry\": %llu, \"odometry_failures\": %llu, "
+                "%llu, \"per_frame_path_allocations\": %llu, \"map_worker_allocations\": %llu, "
+                "\"allocations_outside_odometry\": %llu, \"odometry_failures\": %llu, "
                 "\"database_evicted\": %llu, \"frame_store_overwritten\": %llu, "
                 "\"loops_dropped\": %llu, \"loop_poses_failed\": %llu}",
                 arguments.thread_cpu_clock ? "thread_cpu" : "monotonic",
@@ -243,6 +255,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(deadline_misses),
                 static_cast<unsigned long long>(timing.overruns(frame_stage)), processed,
                 static_cast<unsigned long long>(allocations),
+                static_cast<unsigned long long>(per_frame_allocations),
+                static_cast<unsigned long long>(map_worker_allocations),
                 static_cast<unsigned long long>(outside_odometry),
                 static_cast<unsigned long long>(statistics.odometry_failures),
                 static_cast<unsigned long long>(statistics.database_evicted),
