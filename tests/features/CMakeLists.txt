@@ -21,10 +21,15 @@ lcv_add_test(lcv_test_features
 
 if(LCV_BUILD_BENCHMARKS)
   # lcv_bench_features: the own ORB against cv::ORB (same counts and pyramid) on euroc_micro and
-  # on rendered campus frames: ms per image, allocations per call, repeatability. Last line: JSON.
+  # on rendered campus frames: ms per image, allocations per call, repeatability, and the
+  # downstream effect (VO drift, verification, retrieval) with each. Last line: JSON.
   add_executable(lcv_bench_features bench_features.cpp)
   target_link_libraries(lcv_bench_features PRIVATE lcv_test_support lcv::features lcv::capture
-                        lcv_deps::opencv_calib3d lcv_compile_options)
+                        lcv::odometry lcv::verification lcv::place_recognition lcv::evaluation
+                        lcv::pipeline lcv_deps::opencv_calib3d lcv_compile_options)
+  # real_images.hpp (lcv_bench_verify's pairs) and rtabmap_recall.hpp (the retrieval protocol).
+  target_include_directories(lcv_bench_features PRIVATE ${PROJECT_SOURCE_DIR}/tests/verification
+                             ${PROJECT_SOURCE_DIR}/tests/place_recognition)
   if(TARGET lcv::port_sim)
     target_link_libraries(lcv_bench_features PRIVATE lcv::port_sim)
     target_compile_definitions(lcv_bench_features PRIVATE LCV_BENCH_HAS_SIM)

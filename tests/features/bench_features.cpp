@@ -6,6 +6,11 @@
 //   - repeatability between the stereo views and between consecutive views: the fraction of the
 //     features of the first image that are fundamental-matrix RANSAC inliers (2 px) of the mutual
 //     ratio-0.8 descriptor matches with the second image.
+//   - the downstream effect, each stage run once with ours and once with OpenCV's features: stereo
+//     VO drift over the first 600 frames of the simulated campus route (KITTI segment metric),
+//     PairVerifier precision / recall at TH = 8 on lcv_bench_verify's real pairs, and rtabmap
+//     retrieval recall@1 / @5 with a vocabulary trained in the same run on that extractor's
+//     descriptors of euroc_micro (the bundled vocabulary's shape).
 // Each image is extracted kPasses times (the times are per call). The `ms` figures are the calling
 // thread's CPU time (CLOCK_THREAD_CPUTIME_ID: on this shared machine preemption by other processes
 // is not the extractor's cost); the wall-clock figures are printed beside them (`wall_ms` keys).
@@ -23,8 +28,16 @@
 
 #include "allocation_guard.hpp"
 #include "lcv/capture/pgm.hpp"
+#include "lcv/evaluation/metrics.hpp"
+#include "lcv/features/frame_store.hpp"
 #include "lcv/features/hamming_matcher.hpp"
 #include "lcv/features/orb_extractor.hpp"
+#include "lcv/odometry/stereo_odometry.hpp"
+#include "lcv/pipeline/pipeline_config.hpp"
+#include "lcv/place_recognition/vocabulary.hpp"
+#include "lcv/verification/pair_verifier.hpp"
+#include "real_images.hpp"
+#include "rtabmap_recall.hpp"
 #if defined(LCV_BENCH_HAS_SIM)
 #include "lcv/capture/stereo_decoder.hpp"
 #include "lcv/port/sim_camera.hpp"
@@ -35,6 +48,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kPasses = 3;
 constexpr int kCampusFrames = 100;
+constexpr int kVoFrames = 600;  // 240 m of the demo route: KITTI segments of 100 and 200 m
 
 struct StereoImages {
   std::vector<cv::Mat> left;
@@ -237,6 +251,198 @@ Result run(const StereoImages& images, lcv::OrbImplementation implementation) {
   return result;
 }
 
+// The downstream effect of the features: the same stage with ours and with OpenCV's.
+struct Downstream {
+  double vo_drift_pct = -1.0;  ///< KITTI segment metric on the simulated campus (-1: not run)
+  double vo_drift_deg_per_m = -1.0;
+  double vo_valid_fraction = 0.0;
+  double verify_precision = 0.0;
+  double verify_recall = 0.0;
+  double retrieval_recall_at_1 = 0.0;
+  double retrieval_recall_at_5 = 0.0;
+};
+
+lcv::OrbOptions extractor_options(lcv::OrbImplementation implementation) {
+  lcv::OrbOptions options;
+  options.implementation = implementation;
+  return options;
+}
+
+// Precision and recall at TH = 8 of PairVerifier (the defaults, as lcv_bench_verify's "ours") on
+// lcv_bench_verify's pairs: the 2 loop and 4 different-place euroc_loop_pairs pairs, the 228
+// ground-truth rtabmap_samples loops and 228 drawn non-loops.
+bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
+  const std::string euroc = lcv::test::data_path("images/euroc_loop_pairs/");
+  const std::string rtabmap = lcv::test::data_path("images/rtabmap_samples/");
+  lcv::OrbExtractor extractor;
+  lcv::FrameStore store;
+  lcv::FeatureSet features;
+  if (!extractor.init(extractor_options(implementation)).ok() || !store.init(200, 500).ok() ||
+      !features.init(500).ok()) {
+    return false;
+  }
+  auto add = [&](const std::string& path, lcv::FrameIndex frame) {
+    const cv::Mat image = lcv::test::load_grey(path);
+    return !image.empty() && extractor.extract(image, &features).ok() &&
+           store.store(frame, features.view()).ok();
+  };
+  for (int k = 0; k < 4; ++k) {
+    if (!add(euroc + "left_img_" + std::to_string(k) + ".pgm", static_cast<lcv::FrameIndex>(k))) {
+      return false;
+    }
+  }
+  for (int k = 1; k <= lcv::test::kRtabmapImages; ++k) {
+    if (!add(rtabmap + std::to_string(k) + ".pgm", static_cast<lcv::FrameIndex>(100 + k))) {
+      return false;
+    }
+  }
+  struct Pair {
+    lcv::FrameIndex query;
+    lcv::FrameIndex match;
+    bool loop;
+  };
+  std::vector<Pair> pairs = {{0, 1, true},  {2, 3, true},  {0, 2, false},
+                             {0, 3, false}, {1, 2, false}, {1, 3, false}};
+  const auto loops = lcv::test::load_rtabmap_loops(rtabmap + "loops_groundtruth.csv");
+  for (const auto& [query, match] : loops) {
+    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
+                     static_cast<lcv::FrameIndex>(100 + match), true});
+  }
+  for (const auto& [query, match] :
+       lcv::test::draw_rtabmap_non_loops(loops, lcv::test::kRtabmapImages, 2024)) {
+    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
+                     static_cast<lcv::FrameIndex>(100 + match), false});
+  }
+  lcv::PairVerifier verifier;
+  if (!verifier.init(&store, lcv::PairVerifierOptions{}).ok()) {
+    return false;
+  }
+  std::size_t true_positives = 0;
+  std::size_t false_positives = 0;
+  std::size_t positives = 0;
+  for (const Pair& pair : pairs) {
+    const bool matched = verifier.verify(pair.query, pair.match).inliers >= 8;
+    positives += pair.loop ? 1U : 0U;
+    true_positives += matched && pair.loop ? 1U : 0U;
+    false_positives += matched && !pair.loop ? 1U : 0U;
+  }
+  const std::size_t accepted = true_positives + false_positives;
+  out->verify_precision =
+      accepted > 0 ? static_cast<double>(true_positives) / static_cast<double>(accepted) : 0.0;
+  out->verify_recall =
+      positives > 0 ? static_cast<double>(true_positives) / static_cast<double>(positives) : 0.0;
+  return true;
+}
+
+// rtabmap_samples recall@1 / @5 (the protocol of lcv_bench_retrieval, stop words off) with a
+// vocabulary trained in this run on this extractor's descriptors of the euroc_micro images
+// (branching 10, depth 4, seed 1: the bundled vocabulary's shape), so that each extractor is
+// retrieved with a vocabulary of its own descriptors.
+bool retrieval_quality(lcv::OrbImplementation implementation, const StereoImages& training,
+                       Downstream* out) {
+  lcv::OrbExtractor extractor;
+  lcv::FeatureSet features;
+  const lcv::OrbOptions options = extractor_options(implementation);
+  if (!extractor.init(options).ok() || !features.init(options.max_features).ok()) {
+    return false;
+  }
+  std::vector<lcv::Descriptor256> descriptors;
+  std::vector<std::size_t> offsets{0};
+  for (const std::vector<cv::Mat>* side : {&training.left, &training.right}) {
+    for (const cv::Mat& image : *side) {
+      if (!extractor.extract(image, &features).ok()) {
+        return false;
+      }
+      descriptors.insert(descriptors.end(), features.descriptors(),
+                         features.descriptors() + features.count());
+      offsets.push_back(descriptors.size());
+    }
+  }
+  lcv::Vocabulary vocabulary;
+  lcv::VocabularyOptions vocabulary_options;
+  vocabulary_options.branching = 10;
+  vocabulary_options.depth = 4;
+  vocabulary_options.seed = 1;
+  if (!vocabulary
+           .train(
+               lcv::VocabularyTrainingData{descriptors.data(), descriptors.size(), offsets.data(),
+                                           static_cast<std::uint32_t>(offsets.size() - 1U)},
+               vocabulary_options)
+           .ok()) {
+    return false;
+  }
+  lcv::test::RecallFigures figures;
+  if (!lcv::test::rtabmap_recall(lcv::test::data_path("images/rtabmap_samples/"), vocabulary,
+                                 &figures, 1.0, options)
+           .ok()) {
+    return false;
+  }
+  out->retrieval_recall_at_1 = figures.recall_at_1;
+  out->retrieval_recall_at_5 = figures.recall_at_5;
+  return true;
+}
+
+#if defined(LCV_BENCH_HAS_SIM)
+// Stereo VO drift over the first `frames` frames of the demo's campus route (every frame, the
+// pipeline's odometry options and camera), in the KITTI benchmark's segment metric against the
+// simulator's true poses.
+bool vo_drift(lcv::OrbImplementation implementation, int frames, Downstream* out) {
+  lcv::port::SimOptions sim;
+  sim.route.frames = static_cast<std::uint32_t>(frames);
+  lcv::port::SimCamera camera(sim);
+  lcv::port::CameraOptions camera_options;
+  camera_options.width = 640;
+  camera_options.height = 480;
+  camera_options.buffer_count = 4;
+  lcv::StereoDecoder decoder;
+  cv::Mat left;
+  cv::Mat right;
+  if (!camera.open(camera_options).ok() || !decoder.init(lcv::StereoDecoderOptions{}).ok() ||
+      !decoder.allocate_output(&left).ok() || !decoder.allocate_output(&right).ok()) {
+    return false;
+  }
+  const lcv::port::SimCameraModel model = camera.camera_model();
+  const lcv::StereoCameraModel stereo{model.width,    model.height,   model.focal,
+                                      model.center_x, model.center_y, model.baseline};
+  lcv::StereoOdometryOptions options = lcv::PipelineConfig{}.odometry;
+  options.features.implementation = implementation;
+  lcv::StereoOdometry odometry;
+  if (!odometry.init(stereo, options).ok()) {
+    return false;
+  }
+  std::vector<lcv::SE2> truth;
+  std::vector<lcv::SE2> estimate;
+  lcv::SE2 pose;
+  int valid = 0;
+  for (int t = 0; t < frames; ++t) {
+    lcv::port::CameraFrame frame;
+    if (!camera.acquire(&frame, 0).ok() || !decoder.decode(frame.raw, left, right).ok()) {
+      return false;
+    }
+    const lcv::GroundTruthPose true_pose = frame.raw.ground_truth;
+    if (!camera.release(frame).ok()) {
+      return false;
+    }
+    const lcv::OdometryResult result = odometry.process(left, right);
+    if (t > 0) {
+      // T_previous_current of a camera (x right, y down, z forward) on the ground plane: forward
+      // t_z, left -t_x, yaw from the optical axis (as the pipeline's planar_motion).
+      const Eigen::Matrix3d& r = result.motion.rotation;
+      pose = pose * lcv::SE2(result.motion.translation.z(), -result.motion.translation.x(),
+                             std::atan2(-r(0, 2), r(2, 2)));
+      valid += result.valid ? 1 : 0;
+    }
+    truth.emplace_back(true_pose.x, true_pose.y, true_pose.yaw);
+    estimate.push_back(pose);
+  }
+  const lcv::OdometryDrift drift = lcv::odometry_drift(truth, estimate);
+  out->vo_drift_pct = drift.translation_percent;
+  out->vo_drift_deg_per_m = drift.rotation_deg_per_m;
+  out->vo_valid_fraction = static_cast<double>(valid) / static_cast<double>(frames - 1);
+  return drift.segments > 0;
+}
+#endif
+
 void print(const char* set, const char* name, const Result& r) {
   std::printf(
       "%-7s %-7s cpu ms p50 %6.3f p99 %6.3f max %6.3f | wall ms p50 %6.3f p99 %6.3f max %6.3f | "
@@ -294,10 +500,45 @@ int main() {
     add_json(&json, "_640", own_640, opencv_640);
   }
 #endif
-  char buffer[256];
+  // Downstream: the same stages with each extractor's features.
+  Downstream ours;
+  Downstream theirs;
+  for (const auto& [implementation, out] :
+       {std::pair<lcv::OrbImplementation, Downstream*>{lcv::OrbImplementation::kOwn, &ours},
+        std::pair<lcv::OrbImplementation, Downstream*>{lcv::OrbImplementation::kOpenCv, &theirs}}) {
+    if (!verify_quality(implementation, out)) {
+      std::fprintf(stderr, "verification pairs not found under %s\n", LCV_DATA_DIR);
+    }
+    if (!retrieval_quality(implementation, euroc, out)) {
+      std::fprintf(stderr, "retrieval: rtabmap_samples not found under %s\n", LCV_DATA_DIR);
+    }
+#if defined(LCV_BENCH_HAS_SIM)
+    if (!vo_drift(implementation, kVoFrames, out)) {
+      std::fprintf(stderr, "VO drift: the simulated run failed\n");
+    }
+#endif
+  }
+  for (const auto& [name, d] : {std::pair<const char*, const Downstream*>{"own", &ours},
+                                std::pair<const char*, const Downstream*>{"opencv", &theirs}}) {
+    std::printf(
+        "downstream %-6s VO drift (campus, %d frames) %.3f %% %.5f deg/m (valid %.3f) | verify "
+        "precision %.4f recall %.4f | retrieval recall@1 %.3f @5 %.3f\n",
+        name, kVoFrames, d->vo_drift_pct, d->vo_drift_deg_per_m, d->vo_valid_fraction,
+        d->verify_precision, d->verify_recall, d->retrieval_recall_at_1, d->retrieval_recall_at_5);
+  }
+  char buffer[1024];
   std::snprintf(buffer, sizeof(buffer),
-                "\"allocations_per_call\": %.1f, \"opencv_allocations_per_call\": %.1f}",
-                own.allocations_per_call, opencv.allocations_per_call);
+                "\"allocations_per_call\": %.1f, \"opencv_allocations_per_call\": %.1f, "
+                "\"vo_drift_ours_pct\": %.3f, \"vo_drift_opencv_pct\": %.3f, "
+                "\"verify_recall_ours\": %.4f, \"verify_recall_opencv\": %.4f, "
+                "\"verify_precision_ours\": %.4f, \"verify_precision_opencv\": %.4f, "
+                "\"retrieval_recall_at_1_ours\": %.3f, \"retrieval_recall_at_1_opencv\": %.3f, "
+                "\"retrieval_recall_at_5_ours\": %.3f, \"retrieval_recall_at_5_opencv\": %.3f}",
+                own.allocations_per_call, opencv.allocations_per_call, ours.vo_drift_pct,
+                theirs.vo_drift_pct, ours.verify_recall, theirs.verify_recall,
+                ours.verify_precision, theirs.verify_precision, ours.retrieval_recall_at_1,
+                theirs.retrieval_recall_at_1, ours.retrieval_recall_at_5,
+                theirs.retrieval_recall_at_5);
   json << buffer;
   std::printf("%s\n", json.str().c_str());
   return 0;

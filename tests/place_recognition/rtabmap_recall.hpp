@@ -1,7 +1,7 @@
 // The recall@N protocol on rtabmap_samples, shared by the test and lcv_bench_retrieval: images are
 // added to the database in order; image q first queries the images 1..q-1 (without the
 // kExcludeRecent newest ones); a query with ground-truth matches counts at N when one of them is
-// among its top N results.
+// among its top N results. The features: OrbExtractor with `orb` (default: the pipeline's).
 #pragma once
 
 #include <cstdint>
@@ -35,7 +35,8 @@ inline constexpr int kRtabmapImages = 84;
 inline constexpr std::uint32_t kRtabmapExcludeRecent = 10;
 
 inline Status rtabmap_recall(const std::string& folder, const Vocabulary& vocabulary,
-                             RecallFigures* figures, double stop_word_fraction = 1.0) {
+                             RecallFigures* figures, double stop_word_fraction = 1.0,
+                             const OrbOptions& orb = OrbOptions{}) {
   std::map<int, std::set<int>> matches;
   std::ifstream csv(folder + "loops_groundtruth.csv");
   std::string line;
@@ -52,7 +53,7 @@ inline Status rtabmap_recall(const std::string& folder, const Vocabulary& vocabu
     }
   }
   OrbExtractor extractor;
-  LCV_RETURN_IF_ERROR(extractor.init(OrbOptions{}));
+  LCV_RETURN_IF_ERROR(extractor.init(orb));
   const std::uint32_t max_features = extractor.options().max_features;
   FeatureSet features;
   LCV_RETURN_IF_ERROR(features.init(max_features));

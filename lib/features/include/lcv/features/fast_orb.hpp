@@ -15,6 +15,10 @@
 //      darker pixels, 9 contiguous bits). Score: sum over the arc polarity of (|I_p - I_c| - t),
 //      the SAD score of the FAST paper. 3x3 non-maximum suppression runs one row behind detection
 //      (strictly larger than the neighbours above/left, at least as large as those below/right).
+//      A 16-pixel block with at least 3 compass survivors gets the full test of all 16 at once
+//      (vector lanes: masks and arcs first, sums only if a lane has an arc), a row with a corner
+//      per 24 columns or more the suppression of 16 columns at once; both decide exactly as the
+//      one-pixel code (a pixel that fails the compass test has no arc), in the same column order.
 //   3. Budget during detection: the detection area of each level is cut into grid_columns x
 //      grid_rows cells; each cell owns a fixed-size min-heap of capacity
 //      max(1, floor(2 candidates_l / cells)), candidates_l the level's share of candidate_features
@@ -45,7 +49,10 @@
 //      coordinates ((x_l + 1/2) * W / w_l - 1/2), octave = l, response = R * 2^-20.
 //   Everything on the decision path is integer (or IEEE float/double multiply, divide and
 //   conversion, exactly specified): the same image gives the same features bit for bit on x86-64
-//   and aarch64. The compiler may vectorise the integer loops; that cannot change a result.
+//   and aarch64. The pixel kernels (resize row, smoothing, compass test, full test, suppression)
+//   use GCC vector extensions on integer lanes only, and on x86-64 are built twice, for AVX2 and
+//   for the SSE2 baseline (chosen at load time, GNU ifunc; not under the sanitizers): every build
+//   computes the same bits, which the golden digests check on each target.
 //
 // Contract
 // - init(options) allocates everything (pyramid and smoothed levels for max_image_width x
