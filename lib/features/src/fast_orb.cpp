@@ -494,7 +494,6 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
         std::size_t{level_size(max_width_, level_scale)} * level_size(max_height_, level_scale);
     level_scale *= scale;
   }
-  split_over_levels(options.max_features, levels_, scale, feature_share_);
   std::uint32_t candidate_share[kMaxLevels] = {};
   split_over_levels(options.candidate_features, levels_, scale, candidate_share);
   candidate_capacity_ = 0;
@@ -853,14 +852,19 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
   work_.heap_steps += heap_steps;
 }
 
-void FastOrbExtractor::select_level(std::uint32_t level, std::uint32_t quota,
-                                    std::uint32_t* kept) noexcept {
-  // Candidates of this level: every heap entry, with its Harris response.
+void FastOrbExtractor::score_level(std::uint32_t level) noexcept {
+  // Candidates of this level: every heap entry, with its Harris response and its cell of the
+  // image grid (level-0 coordinates, as the output keypoint: ((x + 1/2) W / w - 1/2) C / W, in
+  // integers: ((2 x + 1) W - w) C / (2 w W), never negative as W >= w).
   const LevelGeometry& geometry = geometry_[level];
   const std::uint32_t first = candidate_count_;
   const std::uint16_t* const sizes = heap_sizes_.get() + std::size_t{level} * cells_;
   const std::uint64_t* const level_heaps = heaps_.get() + heap_offset_[level];
   const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
+  const std::uint64_t image_width = geometry_[0].width;
+  const std::uint64_t image_height = geometry_[0].height;
+  const std::uint64_t columns = options_.grid_columns;
+  const std::uint64_t rows = options_.grid_rows;
   for (std::uint32_t cell = 0; cell < cells_; ++cell) {
     const std::uint64_t* const heap = level_heaps + std::size_t{cell} * cell_capacity_[level];
     for (std::uint32_t k = 0; k < sizes[cell]; ++k) {
@@ -883,24 +887,49 @@ void FastOrbExtractor::select_level(std::uint32_t level, std::uint32_t quota,
       const std::int64_t sum = std::int64_t{a} + b;
       const std::int64_t harris =
           25 * (std::int64_t{a} * b - std::int64_t{c} * c) - sum * sum;  // k = 1/25
-      candidates_[candidate_count_] = Candidate{harris, key, level, cell};
-      order_[candidate_count_] = candidate_count_;
-      taken_[candidate_count_] = 0;
+      const auto ux = static_cast<std::uint64_t>(x);
+      const auto uy = static_cast<std::uint64_t>(y);
+      const std::uint64_t column =
+          std::min(columns - 1U, ((2U * ux + 1U) * image_width - geometry.width) * columns /
+                                     (2U * geometry.width * image_width));
+      const std::uint64_t row =
+          std::min(rows - 1U, ((2U * uy + 1U) * image_height - geometry.height) * rows /
+                                  (2U * geometry.height * image_height));
+      candidates_[candidate_count_] =
+          Candidate{harris, key, level, static_cast<std::uint32_t>(row * columns + column)};
       ++candidate_count_;
     }
   }
   work_.harris += candidate_count_ - first;
+}
+
+std::uint32_t FastOrbExtractor::select_features() noexcept {
+  // Every level's candidates by decreasing Harris response (ties: finer level, then the larger
+  // (score, row, column) key); a first pass keeps at most ceil(max_features / cells) per cell of
+  // the image grid, a second fills up with the strongest left (the bucketing OrbExtractor applies
+  // to cv::ORB's candidates).
   const Candidate* const candidates = candidates_.get();
-  std::sort(order_.get() + first, order_.get() + candidate_count_,
+  for (std::uint32_t i = 0; i < candidate_count_; ++i) {
+    order_[i] = i;
+    taken_[i] = 0;
+  }
+  std::sort(order_.get(), order_.get() + candidate_count_,
             [candidates](std::uint32_t i, std::uint32_t j) {
               const Candidate& a = candidates[i];
               const Candidate& b = candidates[j];
-              return a.harris > b.harris || (a.harris == b.harris && a.key > b.key);
+              if (a.harris != b.harris) {
+                return a.harris > b.harris;
+              }
+              if (a.level != b.level) {
+                return a.level < b.level;
+              }
+              return a.key > b.key;
             });
+  const std::uint32_t quota = options_.max_features;
   const std::uint32_t per_cell = (quota + cells_ - 1U) / cells_;
   std::fill(cell_counts_.get(), cell_counts_.get() + cells_, 0U);
   std::uint32_t taken = 0;
-  for (std::uint32_t k = first; k < candidate_count_ && taken < quota; ++k) {
+  for (std::uint32_t k = 0; k < candidate_count_ && taken < quota; ++k) {
     const std::uint32_t index = order_[k];
     std::uint32_t& count = cell_counts_[candidates[index].cell];
     if (count < per_cell) {
@@ -909,18 +938,20 @@ void FastOrbExtractor::select_level(std::uint32_t level, std::uint32_t quota,
       ++taken;
     }
   }
-  for (std::uint32_t k = first; k < candidate_count_ && taken < quota; ++k) {
+  for (std::uint32_t k = 0; k < candidate_count_ && taken < quota; ++k) {
     const std::uint32_t index = order_[k];
     if (taken_[index] == 0) {
       taken_[index] = 1;
       ++taken;
     }
   }
-  for (std::uint32_t k = first; k < candidate_count_; ++k) {
+  std::uint32_t kept = 0;
+  for (std::uint32_t k = 0; k < candidate_count_; ++k) {
     if (taken_[order_[k]] != 0) {
-      selected_[(*kept)++] = order_[k];
+      selected_[kept++] = order_[k];
     }
   }
+  return kept;
 }
 
 std::uint32_t FastOrbExtractor::orientation(const Candidate& candidate) const noexcept {
@@ -1032,8 +1063,6 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
     build_level(l, source.pixels, source.width, source.height, source.stride);
     usable_levels = l + 1U;
   }
-  std::uint32_t kept = 0;
-  std::uint32_t carry = 0;
   for (std::uint32_t l = 0; l < levels_; ++l) {
     if (l >= usable_levels) {
       std::fill(heap_sizes_.get() + std::size_t{l} * cells_,
@@ -1042,14 +1071,9 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
     }
     smooth_level(l);
     detect_level(l);
-    // The last usable level takes whatever share is left.
-    const std::uint32_t share = l + 1U == usable_levels
-                                    ? options_.max_features - std::min(options_.max_features, kept)
-                                    : feature_share_[l] + carry;
-    const std::uint32_t before = kept;
-    select_level(l, share, &kept);
-    carry = share - (kept - before);
+    score_level(l);
   }
+  const std::uint32_t kept = select_features();
   last_candidates_ = candidate_count_;
   // Output order: decreasing response, ties by level, row, column.
   const Candidate* const candidates = candidates_.get();

@@ -27,9 +27,13 @@
 //      the weakest one iff its (score, row, column) key is larger: O(log capacity) per corner.
 //   4. Harris response (k = 1/25 = 0.04) of every survivor from central differences on a 7x7
 //      window, in 64-bit integers: R = 25 (a b - c^2) - (a + b)^2.
-//   5. Selection per level: the level's share n_l of max_features (a level's unused share passes on
-//      to the next), candidates by decreasing R (ties by position: deterministic); a first pass
-//      keeps at most ceil(n_l / cells) per cell, a second pass fills with the strongest left.
+//   5. Selection over all levels at once (the bucketing OrbExtractor applies to cv::ORB's
+//      candidates): every level's candidates by decreasing R (ties: finer level, then larger
+//      (score, row, column) key: deterministic); a first pass keeps at most
+//      ceil(max_features / cells) per cell of the image grid (the level-0 position), a second pass
+//      fills up to max_features with the strongest left. (Until 2026-12-18 each level kept its
+//      geometric share with its own quota; selecting across levels by response halved the VO
+//      drift on the simulated campus: docs/vision.md.)
 //   6. Orientation of each kept feature: intensity centroid on the disc of radius kPatchRadius
 //   (15),
 //      integer moments m10, m01, angle atan2(m01, m10) by a 24-step integer CORDIC (own, in this
@@ -208,7 +212,8 @@ class FastOrbExtractor {
                    std::uint32_t source_height, std::size_t source_stride) noexcept;
   void smooth_level(std::uint32_t level) noexcept;
   void detect_level(std::uint32_t level) noexcept;
-  void select_level(std::uint32_t level, std::uint32_t quota, std::uint32_t* kept) noexcept;
+  void score_level(std::uint32_t level) noexcept;
+  [[nodiscard]] std::uint32_t select_features() noexcept;
   [[nodiscard]] std::uint32_t orientation(const Candidate& candidate) const noexcept;
   // Writes the keypoint and descriptor, returns the angle bin of the pattern used.
   std::uint32_t describe(const Candidate& candidate, Keypoint* keypoint,
@@ -222,7 +227,6 @@ class FastOrbExtractor {
   std::uint32_t max_width_ = 0;
   std::uint32_t max_height_ = 0;
   double level_scale_[kMaxLevels] = {};  // s^l
-  std::uint32_t feature_share_[kMaxLevels] = {};
   std::uint32_t cell_capacity_[kMaxLevels] = {};
   std::uint32_t heap_offset_[kMaxLevels] = {};  // first heap entry of the level
   std::size_t level_offset_[kMaxLevels] = {};   // first pixel of the level in the buffers
