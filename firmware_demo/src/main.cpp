@@ -1130,9 +1130,10 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "  deadline %.1f ms: %llu misses; allocations after init on the processing thread %lld: "
-      "odometry (OpenCV ORB) %llu, at most %llu per frame; elsewhere %lld; map thread %llu\n",
+      "odometry (%s ORB) %llu, at most %llu per frame; elsewhere %lld; map thread %llu\n",
       counters.deadline_ms, static_cast<unsigned long long>(counters.deadline_misses),
       static_cast<long long>(counters.allocations_after_init),
+      config.odometry.features.implementation == lcv::OrbImplementation::kOwn ? "own" : "OpenCV",
       static_cast<unsigned long long>(
           timing.allocations(static_cast<std::size_t>(lcv::PipelineStage::kOdometry))),
       static_cast<unsigned long long>(
