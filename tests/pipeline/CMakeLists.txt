@@ -38,10 +38,9 @@ add_test(NAME lcv_bench_wcet_long COMMAND lcv_bench_wcet --frames 20000
 set_tests_properties(lcv_bench_wcet_long PROPERTIES LABELS "wcet" TIMEOUT 7200)
 
 # The whole-pipeline golden digest (test_golden_pipeline.cpp, docs/determinism.md): 300 campus
-# frames, every decision against tests/golden/pipeline_campus300.txt. Its own executable and ctest
-# label: `golden_pending` (outside the default test presets) until the features are bit-identical
-# across targets -- today OpenCV's ORB is not (docs/determinism.md says where host and aarch64
-# part); with the own ORB extractor of issue 15 the label becomes `golden`.
+# frames, every decision against tests/golden/pipeline_campus300.txt, with the own ORB (integer,
+# the same on every target; OpenCV's ORB is not: docs/determinism.md). Its own executable; label
+# `golden`, as lcv_eval's golden test, in the default test command of every preset.
 add_executable(lcv_test_golden_pipeline test_golden_pipeline.cpp)
 target_link_libraries(lcv_test_golden_pipeline PRIVATE lcv_test_support lcv::pipeline
                       lcv::port_sim GTest::gtest GTest::gtest_main lcv_compile_options)
@@ -50,4 +49,5 @@ target_compile_definitions(lcv_test_golden_pipeline PRIVATE
                            LCV_GOLDEN_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 add_test(NAME lcv_golden_pipeline_campus300 COMMAND lcv_test_golden_pipeline
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(lcv_golden_pipeline_campus300 PROPERTIES LABELS "golden_pending" TIMEOUT 1800)
+# COST: 50 s under qemu, started early (tests/CMakeLists.txt, lcv_test_costs).
+set_tests_properties(lcv_golden_pipeline_campus300 PROPERTIES LABELS "golden" TIMEOUT 1800 COST 60)

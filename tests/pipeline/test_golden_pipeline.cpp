@@ -4,9 +4,10 @@
 // of every decision -- the rectified image, the features (keypoints and descriptors, extracted
 // again from the pipeline's rectified left image with the pipeline's ORB settings), the odometry,
 // the candidates and verifications, the hypotheses, the pose output and the map's loops -- must
-// equal tests/golden/pipeline_campus300.txt on every target. Every canonical line is also written
-// to <build>/tests/pipeline/pipeline_campus300.lines, so that `diff` of the host's and the
-// aarch64 build's files shows the first decision where they part.
+// equal tests/golden/pipeline_campus300.txt on every target. The features are the own ORB's
+// (integer: the same on every target); the map solve's outputs enter rounded to 1 um (BLAS, below).
+// Every canonical line is also written to <build>/tests/pipeline/pipeline_campus300.lines, so that
+// `diff` of the host's and the aarch64 build's files shows the first decision where they part.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -63,6 +64,9 @@ TEST(GoldenPipeline, CampusDigestMatchesTheGoldenFile) {
   config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
                                     model.center_x, model.center_y, model.baseline};
   config.decoder_bayer = "none";
+  // The own ORB: integer arithmetic, the same features on every target (cv::ORB is not:
+  // docs/determinism.md).
+  config.features_extractor = "own";
   config.odometry.features.max_features = 300;
   config.odometry.features.candidate_features = 900;
   config.sampler.values.minimum_travel_m = 60.0;
@@ -128,7 +132,12 @@ TEST(GoldenPipeline, CampusDigestMatchesTheGoldenFile) {
     }
     digest.add("hypothesis %u %d %u", f, result.hypothesis_built ? 1 : 0, step.hypothesis_slot);
     const PoseOutput& pose = pipeline.pose_output();
-    digest.add("pose %u %llu %a %a %a", f, static_cast<unsigned long long>(pose.map_version),
+    // The pose output and the corrected poses come out of the map's solve, whose supernodal
+    // factorisation calls BLAS (dsyrk, dgemm, dtrsm, dpotrf): its kernels differ by target and by
+    // x86-64 CPU, and so do the last bits (measured host against aarch64: at most 6e-14 m, from
+    // frame 233 on; every decision equal). These values go into the digest rounded to 1 um and
+    // 1 urad (docs/determinism.md, "Open risk: BLAS"); everything else is exact (%a).
+    digest.add("pose %u %llu %.6f %.6f %.6f", f, static_cast<unsigned long long>(pose.map_version),
                pose.corrected.translation().x(), pose.corrected.translation().y(),
                pose.corrected.angle());
     verifications += result.verifications;
@@ -146,8 +155,8 @@ TEST(GoldenPipeline, CampusDigestMatchesTheGoldenFile) {
   }
   for (std::uint32_t f = 0; f < pipeline.frame_count(); ++f) {
     const SE2 corrected = pipeline.corrected_pose(f);
-    digest.add("corrected %u %a %a %a", f, corrected.translation().x(), corrected.translation().y(),
-               corrected.angle());
+    digest.add("corrected %u %.6f %.6f %.6f", f, corrected.translation().x(),
+               corrected.translation().y(), corrected.angle());
   }
   char hex[19];
   digest.hex(hex);

@@ -2,7 +2,8 @@
 //
 //   lcv_train_vocabulary --output vocabulary.lcvvoc [--branching 10] [--depth 4]
 //                        [--iterations 10] [--seed 1] [--features 500]
-//                        [--extractor opencv|own] [--list images.txt] [FOLDER ...]
+//                        [--extractor opencv|own] [--list images.txt] [--golden FILE]
+//                        [FOLDER ...]
 //
 // Every *.pgm file of each FOLDER (not recursive, sorted by name) and every line of the list file
 // (a PGM path; relative paths are relative to the list file's folder; '#' starts a comment) is an
@@ -12,8 +13,12 @@
 // vocabulary tree is trained on all descriptors and written. Progress goes to stderr; the summary
 // to stdout. The same images, options and seed give a byte-identical file. The output's folder is
 // checked for writability first; the file is written atomically (port's write_file_atomically):
-// a failed write keeps an existing file. Exit codes: 0 written, 1 error (the reason printed),
-// 2 usage.
+// a failed write keeps an existing file. The summary ends with the file's FNV-1a 64 digest
+// (lcv::fnv1a_64, the identity checkpoints record). --golden FILE compares the digest, node and
+// word counts with a golden file ("digest 0x...", "nodes N", "words N" lines; with the environment
+// variable LCV_WRITE_GOLDEN set it writes that file instead): the cross-target test of ctest
+// lcv_train_vocabulary_golden. Exit codes: 0 written (and equal to the golden), 1 error (the
+// reason printed), 2 usage, 3 the digest differs from the golden file.
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -28,6 +33,7 @@
 #include <opencv2/core.hpp>
 
 #include "lcv/capture/pgm.hpp"
+#include "lcv/core/record_file.hpp"
 #include "lcv/features/orb_extractor.hpp"
 #include "lcv/place_recognition/vocabulary.hpp"
 #include "lcv/place_recognition/vocabulary_file.hpp"
@@ -36,12 +42,14 @@
 namespace {
 
 void usage() {
-  std::fprintf(stderr,
-               "usage: lcv_train_vocabulary --output FILE [--branching K] [--depth L]\n"
-               "                            [--iterations N] [--seed S] [--features F]\n"
-               "                            [--extractor opencv|own] [--list FILE] [FOLDER ...]\n"
-               "  Trains a vocabulary tree (k-majority, idf) on the ORB features of the PGM\n"
-               "  images of the folders and/or the list file and writes it to FILE.\n");
+  std::fprintf(
+      stderr,
+      "usage: lcv_train_vocabulary --output FILE [--branching K] [--depth L]\n"
+      "                            [--iterations N] [--seed S] [--features F]\n"
+      "                            [--extractor opencv|own] [--list FILE] [--golden FILE]\n"
+      "                            [FOLDER ...]\n"
+      "  Trains a vocabulary tree (k-majority, idf) on the ORB features of the PGM\n"
+      "  images of the folders and/or the list file and writes it to FILE.\n");
 }
 
 bool parse_unsigned(const char* text, unsigned long long max, unsigned long long* value) {
@@ -130,6 +138,7 @@ int main(int argc, char** argv) {
   std::string output;
   std::vector<std::string> folders;
   std::string list;
+  std::string golden;
   lcv::VocabularyOptions options;
   lcv::OrbOptions orb;
   for (int i = 1; i < argc; ++i) {
@@ -151,6 +160,8 @@ int main(int argc, char** argv) {
       output = argv[++i];
     } else if (arg == "--list" && has_value) {
       list = argv[++i];
+    } else if (arg == "--golden" && has_value) {
+      golden = argv[++i];
     } else if (arg == "--branching") {
       options.branching = static_cast<std::uint32_t>(number(1000));
     } else if (arg == "--depth") {
@@ -275,5 +286,46 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(options.seed), summary.node_count, summary.word_count,
       lcv::vocabulary_file_bytes(vocabulary), seconds,
       static_cast<unsigned long long>(summary.iterations), summary.clustered_nodes);
+  const std::uint64_t digest = lcv::fnv1a_64(file_image.data(), file_image.size());
+  char expected_text[128];
+  std::snprintf(expected_text, sizeof(expected_text), "digest 0x%016llx\nnodes %u\nwords %u\n",
+                static_cast<unsigned long long>(digest), summary.node_count, summary.word_count);
+  std::printf("%s", expected_text);
+  if (golden.empty()) {
+    return 0;
+  }
+  if (std::getenv("LCV_WRITE_GOLDEN") != nullptr) {
+    const std::string content =
+        std::string(
+            "# lcv_train_vocabulary --golden: the vocabulary file's FNV-1a 64 digest and\n"
+            "# its size, the same on every target (firmware_demo/tools/train_vocabulary).\n") +
+        expected_text;
+    const lcv::Status written =
+        lcv::port::write_file_atomically(golden.c_str(), content.data(), content.size());
+    if (!written.ok()) {
+      std::fprintf(stderr, "error: --golden: %s\n", written.message());
+      return 1;
+    }
+    std::printf("wrote %s\n", golden.c_str());
+    return 0;
+  }
+  std::ifstream file(golden);
+  if (!file) {
+    std::fprintf(stderr, "error: --golden: cannot read %s\n", golden.c_str());
+    return 1;
+  }
+  std::string expected;
+  std::string line;
+  while (std::getline(file, line)) {
+    if (!line.empty() && line[0] != '#') {
+      expected += line + "\n";
+    }
+  }
+  if (expected != expected_text) {
+    std::fprintf(stderr, "error: %s expects\n%sthis run gave\n%s", golden.c_str(), expected.c_str(),
+                 expected_text);
+    return 3;
+  }
+  std::printf("equal to %s\n", golden.c_str());
   return 0;
 }
