@@ -4,7 +4,8 @@ add_executable(lcv_firmware_demo src/main.cpp src/demo_outputs.cpp src/checkpoin
 target_link_libraries(lcv_firmware_demo PRIVATE lcv::pipeline lcv::evaluation lcv::port_sim
                                                 lcv::port_replay lcv::port_v4l2 lcv_compile_options)
 target_compile_definitions(lcv_firmware_demo PRIVATE
-                           LCV_DEFAULT_VOCABULARY="${LCV_DEFAULT_VOCABULARY}")
+                           LCV_DEFAULT_VOCABULARY="${LCV_DEFAULT_VOCABULARY}"
+                           LCV_OPENCV_VOCABULARY="${LCV_OPENCV_VOCABULARY}")
 # The demo counts heap allocations per stage (allocations_after_init) with port/'s counting
 # allocator, in every preset; it links no test code. (LCV_COUNT_ALLOCATIONS stays defined for the
 # #if blocks of src/main.cpp, which predate the counter being always there.)

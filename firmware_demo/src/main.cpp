@@ -245,10 +245,12 @@ void declare_demo_config(lcv::ConfigSchema* schema, DemoConfig* demo) {
                    0.5, "per-frame gain variation");
 }
 
-// The bundled vocabulary: where the build left it, else installed beside the executable
+// The bundled vocabulary of the configured extractor's descriptors (own: the default; opencv: the
+// one trained on cv::ORB's): where the build left it, else installed beside the executable
 // (<prefix>/bin/lcv_firmware_demo -> <prefix>/share/lcv/), as on a board after `cmake --install`.
-std::string default_vocabulary() {
-  const std::string built = LCV_DEFAULT_VOCABULARY;
+std::string default_vocabulary(lcv::OrbImplementation extractor) {
+  const std::string built =
+      extractor == lcv::OrbImplementation::kOpenCv ? LCV_OPENCV_VOCABULARY : LCV_DEFAULT_VOCABULARY;
   if (::access(built.c_str(), R_OK) == 0) {
     return built;
   }
@@ -564,7 +566,9 @@ int main(int argc, char** argv) {
     }
   }
   if (config.vocabulary.empty()) {
-    config.vocabulary = default_vocabulary();
+    config.vocabulary =
+        default_vocabulary(config.features_extractor == "opencv" ? lcv::OrbImplementation::kOpenCv
+                                                                 : lcv::OrbImplementation::kOwn);
   }
   lcv::Status status = config.finalise();
   Source source;

@@ -15,6 +15,13 @@ lcv_add_module(place_recognition
 # Same floating-point results on x86-64 and aarch64: no fused multiply-add contraction.
 target_compile_options(lcv_place_recognition PRIVATE -ffp-contract=off)
 
-set(LCV_DEFAULT_VOCABULARY ${CMAKE_CURRENT_SOURCE_DIR}/data/euroc_k10_l4.lcvvoc
-    CACHE INTERNAL "The vocabulary shipped with lcv (trained on the EuRoC excerpts)")
-install(FILES ${LCV_DEFAULT_VOCABULARY} DESTINATION ${CMAKE_INSTALL_DATADIR}/lcv OPTIONAL)
+# The vocabularies shipped with lcv, trained on the EuRoC excerpts (docs/place_recognition.md):
+# the default one on the own ORB's descriptors (features.extractor: own, the default), and one on
+# cv::ORB's descriptors for features.extractor: opencv. A vocabulary only fits the descriptors it
+# was trained on.
+set(LCV_DEFAULT_VOCABULARY ${CMAKE_CURRENT_SOURCE_DIR}/data/euroc_own_k10_l4.lcvvoc
+    CACHE INTERNAL "The vocabulary shipped with lcv for the own ORB (the default extractor)")
+set(LCV_OPENCV_VOCABULARY ${CMAKE_CURRENT_SOURCE_DIR}/data/euroc_k10_l4.lcvvoc
+    CACHE INTERNAL "The vocabulary shipped with lcv for features.extractor: opencv")
+install(FILES ${LCV_DEFAULT_VOCABULARY} ${LCV_OPENCV_VOCABULARY}
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/lcv OPTIONAL)

@@ -147,12 +147,12 @@ int main(int argc, char** argv) {
   }
   lcv::use_single_threaded_opencv();
   lcv::Vocabulary vocabulary;
-  const lcv::Status loaded = lcv::load_vocabulary(LCV_DEFAULT_VOCABULARY, &vocabulary);
+  const lcv::Status loaded = lcv::load_vocabulary(LCV_OPENCV_VOCABULARY, &vocabulary);
   if (!loaded.ok()) {
     std::fprintf(stderr, "error: %s\n", loaded.message());
     return 1;
   }
-  std::printf("vocabulary %s: k %u, L %u, %u words, %zu bytes in memory\n", LCV_DEFAULT_VOCABULARY,
+  std::printf("vocabulary %s: k %u, L %u, %u words, %zu bytes in memory\n", LCV_OPENCV_VOCABULARY,
               vocabulary.branching(), vocabulary.depth(), vocabulary.word_count(),
               vocabulary.memory_bytes());
   std::printf("%8s %10s %10s %10s %12s %12s %10s %8s\n", "frames", "p50_us", "p99_us", "max_us",

@@ -27,7 +27,7 @@ TEST(RtabmapRecall, LoopQueriesFindTheirMatches) {
   const std::string folder = test::data_path("images/rtabmap_samples/");
   LCV_SKIP_IF_NO_DATA(folder + "loops_groundtruth.csv");
   Vocabulary vocabulary;
-  const Status loaded = load_vocabulary(LCV_DEFAULT_VOCABULARY, &vocabulary);
+  const Status loaded = load_vocabulary(LCV_OPENCV_VOCABULARY, &vocabulary);
   ASSERT_TRUE(loaded.ok()) << loaded.message();
   test::RecallFigures figures;
   const Status status = test::rtabmap_recall(folder, vocabulary, &figures);

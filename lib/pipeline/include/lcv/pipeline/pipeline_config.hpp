@@ -53,10 +53,10 @@ struct PipelineConfig {
   std::string decoder_order = "left_first";
   std::string decoder_bayer = "none";
   StereoDecoderOptions decoder;  ///< filled by finalise()
-  // Features: "opencv" (cv::ORB, the default until the own extractor's loop quality matches it:
-  // docs/vision.md) or "own" (FastOrbExtractor, allocation-free, bounded); finalise() sets
-  // odometry.features.implementation from it.
-  std::string features_extractor = "opencv";
+  // Features: "own" (FastOrbExtractor: allocation-free, bounded, the same on every target; the
+  // default since 2026-12-18, docs/vision.md) or "opencv" (cv::ORB, the reference; use it with the
+  // vocabulary of its descriptors); finalise() sets odometry.features.implementation from it.
+  std::string features_extractor = "own";
   // Features and odometry: a vehicle at 10 Hz moves up to 1 m per frame (36 km/h).
   StereoOdometryOptions odometry = [] {
     StereoOdometryOptions options;
