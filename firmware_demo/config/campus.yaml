@@ -29,7 +29,7 @@ decoder:
   bayer: "none"
 
 features:
-  max_features: 500
+  max_features: 500            # extractor: the default "own" (lcv's ORB); "opencv" for cv::ORB
 
 place_recognition:
   stop_word_fraction: 0.1      # vocabulary: the bundled EuRoC tree unless `vocabulary:` is set
