@@ -28,8 +28,8 @@ decoder:
   # none for grey models; rggb/grbg/gbrg/bggr for colour models
   bayer: "none"
 
-features:
-  max_features: 500            # extractor: the default "own" (lcv's ORB); "opencv" for cv::ORB
+features:                      # extractor: the default "own" (lcv's ORB), or "opencv" (cv::ORB)
+  max_features: 500
 
 place_recognition:
   stop_word_fraction: 0.1      # vocabulary: the bundled EuRoC tree unless `vocabulary:` is set
