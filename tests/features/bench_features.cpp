@@ -291,28 +291,12 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
       return false;
     }
   }
-  for (int k = 1; k <= lcv::test::kRtabmapImages; ++k) {
+  for (int k = 1; k <= lcv::test::kVerificationRtabmapImages; ++k) {
     if (!add(rtabmap + std::to_string(k) + ".pgm", static_cast<lcv::FrameIndex>(100 + k))) {
       return false;
     }
   }
-  struct Pair {
-    lcv::FrameIndex query;
-    lcv::FrameIndex match;
-    bool loop;
-  };
-  std::vector<Pair> pairs = {{0, 1, true},  {2, 3, true},  {0, 2, false},
-                             {0, 3, false}, {1, 2, false}, {1, 3, false}};
-  const auto loops = lcv::test::load_rtabmap_loops(rtabmap + "loops_groundtruth.csv");
-  for (const auto& [query, match] : loops) {
-    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
-                     static_cast<lcv::FrameIndex>(100 + match), true});
-  }
-  for (const auto& [query, match] :
-       lcv::test::draw_rtabmap_non_loops(loops, lcv::test::kRtabmapImages, 2024)) {
-    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
-                     static_cast<lcv::FrameIndex>(100 + match), false});
-  }
+  const std::vector<lcv::test::VerificationPair> pairs = lcv::test::verification_pairs(rtabmap);
   lcv::PairVerifier verifier;
   if (!verifier.init(&store, lcv::PairVerifierOptions{}).ok()) {
     return false;
@@ -320,7 +304,7 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
   std::size_t true_positives = 0;
   std::size_t false_positives = 0;
   std::size_t positives = 0;
-  for (const Pair& pair : pairs) {
+  for (const lcv::test::VerificationPair& pair : pairs) {
     const bool matched = verifier.verify(pair.query, pair.match).inliers >= 8;
     positives += pair.loop ? 1U : 0U;
     true_positives += matched && pair.loop ? 1U : 0U;
@@ -425,11 +409,7 @@ bool vo_drift(lcv::OrbImplementation implementation, int frames, Downstream* out
     }
     const lcv::OdometryResult result = odometry.process(left, right);
     if (t > 0) {
-      // T_previous_current of a camera (x right, y down, z forward) on the ground plane: forward
-      // t_z, left -t_x, yaw from the optical axis (as the pipeline's planar_motion).
-      const Eigen::Matrix3d& r = result.motion.rotation;
-      pose = pose * lcv::SE2(result.motion.translation.z(), -result.motion.translation.x(),
-                             std::atan2(-r(0, 2), r(2, 2)));
+      pose = pose * lcv::planar_motion(result.motion);  // as the pipeline composes it
       valid += result.valid ? 1 : 0;
     }
     truth.emplace_back(true_pose.x, true_pose.y, true_pose.yaw);

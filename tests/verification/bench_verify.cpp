@@ -56,12 +56,7 @@ double maximum(const std::vector<double>& values) {
   return values.empty() ? 0.0 : *std::max_element(values.begin(), values.end());
 }
 
-struct BenchPair {
-  lcv::FrameIndex query;
-  lcv::FrameIndex match;
-  bool loop;
-  std::string name;
-};
+using BenchPair = lcv::test::VerificationPair;
 
 struct PathStats {
   std::vector<double> ms;
@@ -195,27 +190,14 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  constexpr int kRtabmapImages = 84;
-  for (int k = 1; k <= kRtabmapImages; ++k) {
+  for (int k = 1; k <= lcv::test::kVerificationRtabmapImages; ++k) {
     if (!add_frame(rtabmap + std::to_string(k) + ".pgm", static_cast<lcv::FrameIndex>(100 + k),
                    &extraction_ms_rtabmap)) {
       return 1;
     }
   }
 
-  std::vector<BenchPair> pairs = {{0, 1, true, "euroc(0,1)"},  {2, 3, true, "euroc(2,3)"},
-                                  {0, 2, false, "euroc(0,2)"}, {0, 3, false, "euroc(0,3)"},
-                                  {1, 2, false, "euroc(1,2)"}, {1, 3, false, "euroc(1,3)"}};
-  const auto loops = lcv::test::load_rtabmap_loops(rtabmap + "loops_groundtruth.csv");
-  const auto non_loops = lcv::test::draw_rtabmap_non_loops(loops, kRtabmapImages, 2024);
-  for (const auto& [query, match] : loops) {
-    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
-                     static_cast<lcv::FrameIndex>(100 + match), true, "rtabmap"});
-  }
-  for (const auto& [query, match] : non_loops) {
-    pairs.push_back({static_cast<lcv::FrameIndex>(100 + query),
-                     static_cast<lcv::FrameIndex>(100 + match), false, "rtabmap"});
-  }
+  const std::vector<BenchPair> pairs = lcv::test::verification_pairs(rtabmap);
 
   if (sweep) {
     // --sweep: precision and recall at TH = 8 of our verifier over a grid of its options (the
@@ -387,9 +369,13 @@ int main(int argc, char** argv) {
   const double ransac_median = median(ransac.ms);
   const double magsac_median = median(magsac.ms);
   const double features_median = median(extraction_ms_euroc);
+  const auto rtabmap_loops =
+      static_cast<std::size_t>(std::count_if(pairs.begin(), pairs.end(), [](const BenchPair& pair) {
+        return pair.loop && pair.name == "rtabmap";
+      }));
   std::printf(
       "\npairs %zu (euroc 6, rtabmap %zu loops + %zu non-loops), %d runs per pair, fastest kept\n",
-      pair_count, loops.size(), non_loops.size(), kRepetitions);
+      pair_count, rtabmap_loops, pair_count - 6U - rtabmap_loops, kRepetitions);
   std::printf(
       "ours          median %.3f ms  max %.3f ms  max/median %.2f  slowest single run %.3f ms\n",
       ours_median, ours_max, ours_max / ours_median, ours.slowest_single_ms);

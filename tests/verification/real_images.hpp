@@ -97,4 +97,35 @@ inline std::vector<std::pair<int, int>> draw_rtabmap_non_loops(
   return chosen;
 }
 
+/// One pair of lcv_bench_verify's set; frames 0..3 are euroc_loop_pairs/left_img_k.pgm, frame
+/// 100 + k is rtabmap_samples/k.pgm (k = 1..kVerificationRtabmapImages).
+struct VerificationPair {
+  std::uint64_t query;  ///< a lcv::FrameIndex
+  std::uint64_t match;
+  bool loop;
+  std::string name;
+};
+
+inline constexpr int kVerificationRtabmapImages = 84;
+
+/// lcv_bench_verify's 462 pairs: the 2 loop and 4 different-place euroc_loop_pairs pairs, the
+/// ground-truth rtabmap_samples loops (`rtabmap_folder`/loops_groundtruth.csv) and as many
+/// non-loop pairs drawn with seed 2024.
+inline std::vector<VerificationPair> verification_pairs(const std::string& rtabmap_folder) {
+  std::vector<VerificationPair> pairs = {{0, 1, true, "euroc(0,1)"},  {2, 3, true, "euroc(2,3)"},
+                                         {0, 2, false, "euroc(0,2)"}, {0, 3, false, "euroc(0,3)"},
+                                         {1, 2, false, "euroc(1,2)"}, {1, 3, false, "euroc(1,3)"}};
+  const auto loops = load_rtabmap_loops(rtabmap_folder + "loops_groundtruth.csv");
+  for (const auto& [query, match] : loops) {
+    pairs.push_back({static_cast<std::uint64_t>(100 + query),
+                     static_cast<std::uint64_t>(100 + match), true, "rtabmap"});
+  }
+  for (const auto& [query, match] :
+       draw_rtabmap_non_loops(loops, kVerificationRtabmapImages, 2024)) {
+    pairs.push_back({static_cast<std::uint64_t>(100 + query),
+                     static_cast<std::uint64_t>(100 + match), false, "rtabmap"});
+  }
+  return pairs;
+}
+
 }  // namespace lcv::test

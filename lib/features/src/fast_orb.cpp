@@ -55,7 +55,6 @@ Bytes16 load16(const std::uint8_t* p) noexcept {
 
 // 8 lanes of 16 bits.
 using Words8 = std::uint16_t __attribute__((vector_size(16)));
-using Bytes8 = std::uint8_t __attribute__((vector_size(8)));
 
 Words8 load8w(const std::uint16_t* p) noexcept {
   Words8 v;
@@ -92,10 +91,22 @@ Words8 arcs_of_nine(Words8 mask) noexcept {
 // 32 lanes of 8 bits (two SSE2 / NEON registers, one AVX2 register).
 using Bytes32 = std::uint8_t __attribute__((vector_size(32)));
 
+// c + t and c - t per byte lane, saturated to [0, 255] (a wrapped sum is set to 255, a wrapped
+// difference to 0): v > high and v < low then decide as in int, since c + t > 255 admits no
+// brighter pixel and c - t < 0 no darker one. Bytes16 or Bytes32.
+template <typename Bytes>
+void saturated_bounds(Bytes c, Bytes threshold, Bytes* high, Bytes* low) noexcept {
+  *high = c + threshold;
+  *high |= reinterpret_cast<Bytes>(*high < c);
+  *low = c - threshold;
+  *low &= ~reinterpret_cast<Bytes>(*low > c);
+}
+
 // The FAST compass test of the pixels [begin, end) of row p (stride in bytes): flags[x] = 0xFF
 // iff pixel 0 or 8 and pixel 4 or 12 of its circle (below, right, above, left at distance 3) are
 // all brighter than c + t or all darker than c - t, else 0 (an arc of 9 holds one of each pair).
-// Saturating c +- t: the same decisions as in int. 32 pixels at a time, the tail one by one.
+// Saturated c +- t (saturated_bounds): the same decisions as in int. 32 pixels at a time, the
+// tail one by one.
 LCV_PIXEL_CLONES
 void compass_row(const std::uint8_t* __restrict p, std::ptrdiff_t stride, std::uint32_t begin,
                  std::uint32_t end, std::uint8_t threshold,
@@ -114,10 +125,9 @@ void compass_row(const std::uint8_t* __restrict p, std::ptrdiff_t stride, std::u
     std::memcpy(&v4, p + x + 3, sizeof(v4));
     std::memcpy(&v8, p + x - down, sizeof(v8));
     std::memcpy(&v12, p + x - 3, sizeof(v12));
-    Bytes32 high = c + threshold32;
-    high |= reinterpret_cast<Bytes32>(high < c);
-    Bytes32 low = c - threshold32;
-    low &= ~reinterpret_cast<Bytes32>(low > c);
+    Bytes32 high;
+    Bytes32 low;
+    saturated_bounds(c, threshold32, &high, &low);
     const auto bright = ((v0 > high) | (v8 > high)) & ((v4 > high) | (v12 > high));
     const auto dark = ((v0 < low) | (v8 < low)) & ((v4 < low) | (v12 < low));
     const auto result = reinterpret_cast<Bytes32>(bright | dark);
@@ -147,21 +157,17 @@ std::uint32_t byte_mask(std::uint64_t bytes) noexcept {
 
 // The full FAST test of the 16 pixels centre[0..15] at once: writes what the scalar full test
 // returns for each (the SAD score over the arc's polarity, 0 without an arc of 9) to scores[0..15]
-// and returns a bit per lane with a nonzero score. `high` and `low` are c + t and c - t saturated
-// to [0, 255]: v > high and v < low decide exactly as in int (c + t > 255 admits no brighter
-// pixel, c - t < 0 no darker one), and v - high, low - v are exact where they count. Sums are at
+// and returns a bit per lane with a nonzero score. With c +- t saturated (saturated_bounds),
+// v - high and low - v are exact where they count. Sums are at
 // most 16 * 255 = 4080: no 16-bit lane can overflow. Integer lanes only: identical on every
 // target. A first pass builds the circle masks (8 bits per byte lane, two bytes per pixel) and
 // tests the arcs; only a block with an arc pays for the sums.
 LCV_PIXEL_CLONES
 std::uint32_t full_test16(const std::uint8_t* centre, const std::ptrdiff_t* circle,
                           std::uint8_t threshold, std::uint16_t* scores) noexcept {
-  const Bytes16 c = load16(centre);
-  const Bytes16 threshold16 = Bytes16{} + threshold;
-  Bytes16 high = c + threshold16;  // saturated: wrapped lanes to 255
-  high |= reinterpret_cast<Bytes16>(high < c);
-  Bytes16 low = c - threshold16;  // saturated: wrapped lanes to 0
-  low &= ~reinterpret_cast<Bytes16>(low > c);
+  Bytes16 high;
+  Bytes16 low;
+  saturated_bounds(load16(centre), Bytes16{} + threshold, &high, &low);
   Bytes16 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8
   Bytes16 dark_bits[2] = {};
   for (int i = 0; i < 16; ++i) {
@@ -295,10 +301,9 @@ void split_over_levels(std::uint32_t total, std::uint32_t levels, double scale,
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 using Words16 = std::uint16_t __attribute__((vector_size(32)));
-using Bytes16Half = std::uint8_t __attribute__((vector_size(16)));
 
 Words16 widen16(const std::uint8_t* p) noexcept {
-  Bytes16Half v;
+  Bytes16 v;
   std::memcpy(&v, p, sizeof(v));
   return __builtin_convertvector(v, Words16);
 }

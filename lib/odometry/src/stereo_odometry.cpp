@@ -85,6 +85,11 @@ double RigidMotion::angle() const noexcept {
   return det::acos(cosine);
 }
 
+SE2 planar_motion(const RigidMotion& motion) noexcept {
+  const Eigen::Matrix3d& r = motion.rotation;
+  return SE2(motion.translation.z(), -motion.translation.x(), det::atan2(-r(0, 2), r(2, 2)));
+}
+
 const char* odometry_status_name(OdometryStatus status) noexcept {
   switch (status) {
     case OdometryStatus::kValid:

@@ -6,7 +6,6 @@
 #include <new>
 
 #include "lcv/capture/calibration.hpp"
-#include "lcv/core/det_math.hpp"
 #include "lcv/place_recognition/vocabulary_file.hpp"
 
 namespace lcv {
@@ -23,15 +22,6 @@ constexpr std::size_t stage_index(PipelineStage stage) noexcept {
 
 std::uint64_t to_us(double milliseconds) noexcept {
   return milliseconds > 0.0 ? static_cast<std::uint64_t>(std::llround(milliseconds * 1000.0)) : 0U;
-}
-
-// The planar motion of a camera (x right, y down, z forward) moving on the ground plane, from
-// T_previous_current: forward = t_z, left = -t_x, yaw (to the left) from the current optical axis
-// (r13, r33) seen in the previous camera frame.
-SE2 planar_motion(const RigidMotion& motion) noexcept {
-  const Eigen::Matrix3d& r = motion.rotation;
-  const double yaw = det::atan2(-r(0, 2), r(2, 2));
-  return SE2(motion.translation.z(), -motion.translation.x(), yaw);
 }
 
 }  // namespace

@@ -51,6 +51,7 @@
 #include "lcv/features/feature_set.hpp"
 #include "lcv/features/hamming_matcher.hpp"
 #include "lcv/features/orb_extractor.hpp"
+#include "lcv/geometry/se2.hpp"
 
 namespace lcv {
 
@@ -73,6 +74,11 @@ struct RigidMotion {
   /// Rotation angle in radians, in [0, pi].
   [[nodiscard]] double angle() const noexcept;
 };
+
+/// The planar motion of a camera (x right, y down, z forward) moving on the ground plane, from
+/// T_previous_current: forward = t_z, left = -t_x, yaw (to the left) from the current optical axis
+/// (r13, r33) seen in the previous camera frame (lcv::det::atan2: the same on every target).
+[[nodiscard]] SE2 planar_motion(const RigidMotion& motion) noexcept;
 
 /// The rectified stereo camera (both images share it; the right camera sits at +baseline on x).
 struct StereoCameraModel {
