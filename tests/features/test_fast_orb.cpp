@@ -301,8 +301,9 @@ ReferenceFast reference_fast(const cv::Mat& image, int border, int threshold) {
 }
 
 TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
-  // Noise puts a compass survivor in nearly every 16-pixel block (the vectorised full test); the
-  // synthetic scene has few per block (the scalar one). Both must give FAST-9 by its definition.
+  // Noise puts a compass survivor in nearly every block and suppresses every row 16 columns at a
+  // time; the synthetic scene has few per block and sparse rows (the scalar suppression); the row
+  // tails (less than 16 pixels) take the scalar full test. Both must give FAST-9 by its definition.
   OrbOptions options = own_options(640, 480);
   options.pyramid_levels = 1;
   FastOrbExtractor extractor;
@@ -331,6 +332,122 @@ TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
   std::printf("noise: features %u, digest %016llx\n", features.count(),
               static_cast<unsigned long long>(hash));
   EXPECT_EQ(hash, 0x36f859faf69d3f65ULL);
+}
+
+// The pyramid, the smoothed levels and the orientations by their definitions, one pixel at a time
+// (the references of the vectorised resize, smoothing and moments): bilinear with 11-bit weights
+// rounded once, the 9x9 binomial (vertical sum >> 8, then the horizontal sum), the intensity
+// centroid on the disc dx^2 + dy^2 <= 15^2 + 15. Sizes with and without whole vector blocks.
+TEST(FastOrb, PyramidSmoothingAndOrientationEqualTheirDefinitions) {
+  struct Case {
+    cv::Mat image;
+    const char* name;
+  };
+  const Case cases[] = {{synthetic_scene(640, 480, 5), "scene 640x480"},
+                        {noise_image(753, 481), "noise 753x481"},
+                        {noise_image(97, 83), "noise 97x83"}};
+  for (const Case& test : cases) {
+    SCOPED_TRACE(test.name);
+    FastOrbExtractor extractor;
+    ASSERT_TRUE(extractor.init(own_options(test.image.cols, test.image.rows)).ok());
+    FeatureSet features;
+    ASSERT_TRUE(features.init(500).ok());
+    ASSERT_TRUE(extractor.extract(test.image, &features).ok());
+    std::uint64_t pixels = 0;
+    for (std::uint32_t level = 0;; ++level) {
+      std::uint32_t w = 0;
+      std::uint32_t h = 0;
+      std::size_t stride = 0;
+      const std::uint8_t* const out = extractor.last_level(level, &w, &h, &stride);
+      if (out == nullptr) {
+        ASSERT_GE(level, 1U);
+        break;
+      }
+      if (level > 0) {
+        std::uint32_t sw = 0;
+        std::uint32_t sh = 0;
+        std::size_t source_stride = 0;
+        const std::uint8_t* const source =
+            extractor.last_level(level - 1U, &sw, &sh, &source_stride);
+        ASSERT_NE(source, nullptr);
+        for (std::uint32_t y = 0; y < h; ++y) {
+          const auto fy = static_cast<std::uint32_t>(((std::int64_t{2} * y + 1) * sh - h) * 65536 /
+                                                     (std::int64_t{2} * h));
+          const std::uint32_t y0 = fy >> 16U;
+          const std::uint32_t y1 = std::min(y0 + 1U, sh - 1U);
+          const std::uint64_t wy = (fy >> 5U) & 2047U;
+          for (std::uint32_t x = 0; x < w; ++x) {
+            const auto fx = static_cast<std::uint32_t>(((std::int64_t{2} * x + 1) * sw - w) *
+                                                       65536 / (std::int64_t{2} * w));
+            const std::uint32_t x0 = fx >> 16U;
+            const std::uint32_t x1 = std::min(x0 + 1U, sw - 1U);
+            const std::uint64_t wx = (fx >> 5U) & 2047U;
+            auto at = [&](std::uint32_t row, std::uint32_t column) -> std::uint64_t {
+              return source[row * source_stride + column];
+            };
+            const std::uint64_t sum = at(y0, x0) * (2048 - wx) * (2048 - wy) +
+                                      at(y0, x1) * wx * (2048 - wy) +
+                                      at(y1, x0) * (2048 - wx) * wy + at(y1, x1) * wx * wy;
+            ASSERT_EQ(out[y * stride + x], (sum + (1U << 21U)) >> 22U)
+                << "level " << level << " x " << x << " y " << y;
+          }
+        }
+      }
+      std::uint32_t smoothed_width = 0;
+      std::uint32_t smoothed_height = 0;
+      const std::uint16_t* const smoothed =
+          extractor.last_smoothed_level(level, &smoothed_width, &smoothed_height);
+      ASSERT_NE(smoothed, nullptr);
+      ASSERT_EQ(smoothed_width, w);
+      static constexpr std::uint32_t kBinomial[9] = {1, 8, 28, 56, 70, 56, 28, 8, 1};
+      std::vector<std::uint32_t> vertical(w);
+      for (std::uint32_t y = 4; y + 4 < h; ++y) {
+        for (std::uint32_t x = 0; x < w; ++x) {
+          std::uint32_t sum = 0;
+          for (std::uint32_t j = 0; j < 9; ++j) {
+            sum += kBinomial[j] * out[(y + j - 4U) * stride + x];
+          }
+          vertical[x] = sum >> 8U;
+        }
+        for (std::uint32_t x = 4; x + 4 < w; ++x) {
+          std::uint32_t sum = 0;
+          for (std::uint32_t i = 0; i < 9; ++i) {
+            sum += kBinomial[i] * vertical[x + i - 4U];
+          }
+          ASSERT_EQ(smoothed[y * w + x], sum) << "level " << level << " x " << x << " y " << y;
+        }
+      }
+      pixels += std::uint64_t{w} * h;
+    }
+    ASSERT_GT(features.count(), 0U);
+    for (std::uint32_t i = 0; i < features.count(); ++i) {
+      FastOrbFeatureOrigin origin;
+      ASSERT_TRUE(extractor.last_feature_origin(i, &origin));
+      std::uint32_t w = 0;
+      std::uint32_t h = 0;
+      std::size_t stride = 0;
+      const std::uint8_t* const level = extractor.last_level(origin.level, &w, &h, &stride);
+      ASSERT_NE(level, nullptr);
+      std::int64_t m10 = 0;
+      std::int64_t m01 = 0;
+      for (std::int64_t dy = -15; dy <= 15; ++dy) {
+        for (std::int64_t dx = -15; dx <= 15; ++dx) {
+          if (dx * dx + dy * dy <= 15 * 15 + 15) {
+            const std::int64_t v = level[static_cast<std::ptrdiff_t>(origin.y + dy) *
+                                             static_cast<std::ptrdiff_t>(stride) +
+                                         static_cast<std::ptrdiff_t>(origin.x + dx)];
+            m10 += dx * v;
+            m01 += dy * v;
+          }
+        }
+      }
+      const std::uint32_t angle = binary_angle_atan2(m01, m10);
+      ASSERT_EQ(features.keypoints()[i].angle, static_cast<float>(angle) * (360.0F / 65536.0F))
+          << "feature " << i;
+    }
+    std::printf("%s: %llu pyramid pixels and %u orientations as defined\n", test.name,
+                static_cast<unsigned long long>(pixels), features.count());
+  }
 }
 
 TEST(FastOrb, NoAllocationPerCallOnARealImage) {

@@ -244,10 +244,7 @@ std::uint32_t suppress16(const std::uint16_t* middle, const std::uint16_t* above
 }
 
 // A row with at least one corner per this many columns is suppressed 16 columns at a time.
-constexpr std::uint32_t kVectorSuppressionShare = 24;
-
-// Below this many compass survivors in a 16-pixel block the scalar full test is cheaper.
-constexpr int kVectorFullTestMinimum = 3;
+constexpr std::uint32_t kVectorSuppressionShare = 6;
 
 constexpr std::uint32_t kResizeBits = 11;  // bilinear weights in [0, 2048]
 constexpr std::uint32_t kResizeOne = 1U << kResizeBits;
@@ -303,9 +300,10 @@ void split_over_levels(std::uint32_t total, std::uint32_t levels, double scale,
 using Words16 = std::uint16_t __attribute__((vector_size(32)));
 
 Words16 widen16(const std::uint8_t* p) noexcept {
-  Bytes16 v;
-  std::memcpy(&v, p, sizeof(v));
-  return __builtin_convertvector(v, Words16);
+  // Each byte and a zero byte above it (vpmovzxbw; __builtin_convertvector splits into halves).
+  return reinterpret_cast<Words16>(
+      __builtin_shufflevector(load16(p), Bytes16{}, 0, 16, 1, 16, 2, 16, 3, 16, 4, 16, 5, 16, 6, 16,
+                              7, 16, 8, 16, 9, 16, 10, 16, 11, 16, 12, 16, 13, 16, 14, 16, 15, 16));
 }
 
 Words16 load16w(const std::uint16_t* p) noexcept {
@@ -314,26 +312,179 @@ Words16 load16w(const std::uint16_t* p) noexcept {
   return v;
 }
 
-// One output row of the bilinear resize: the vertical blend of source rows row0 and row1 with
-// weight wy (11 bits) over source_width pixels into blend[0..source_width] (the last one repeated),
-// then each output column x from the source column resize_x[x] (16.16) and its 11-bit weight,
-// rounded once: ((sum + 2^21) >> 22).
+// Words16 lanes k of the 16-bit circle masks of pixels 0..15 (low) or 16..31 (high) from the
+// byte masks of circle pixels 0..7 (a) and 8..15 (b).
+Words16 masks_low(Bytes32 a, Bytes32 b) noexcept {
+  return reinterpret_cast<Words16>(
+      __builtin_shufflevector(a, b, 0, 32, 1, 33, 2, 34, 3, 35, 4, 36, 5, 37, 6, 38, 7, 39, 8, 40,
+                              9, 41, 10, 42, 11, 43, 12, 44, 13, 45, 14, 46, 15, 47));
+}
+Words16 masks_high(Bytes32 a, Bytes32 b) noexcept {
+  return reinterpret_cast<Words16>(
+      __builtin_shufflevector(a, b, 16, 48, 17, 49, 18, 50, 19, 51, 20, 52, 21, 53, 22, 54, 23, 55,
+                              24, 56, 25, 57, 26, 58, 27, 59, 28, 60, 29, 61, 30, 62, 31, 63));
+}
+Words16 arcs_of_nine(Words16 mask) noexcept {
+  Words16 run = mask & ((mask >> 1) | (mask << 15));  // 2 in a row
+  run &= (run >> 2) | (run << 14);                    // 4
+  run &= (run >> 4) | (run << 12);                    // 8
+  return run & ((mask >> 8) | (mask << 8));           // 9
+}
+// Bytes 0..15 (low) or 16..31 (high) of v widened to 16 bits.
+Words16 widen_low(Bytes32 v) noexcept {
+  return masks_low(v, Bytes32{});
+}
+Words16 widen_high(Bytes32 v) noexcept {
+  return masks_high(v, Bytes32{});
+}
+// A bit per 16-bit lane of two lane masks (0xFFFF or 0): bit k of the result for lane k of low,
+// bit 16 + k for lane k of high.
+std::uint32_t lane_bits(Words16 low, Words16 high) noexcept {
+  const Bytes32 bytes =
+      __builtin_shufflevector(reinterpret_cast<Bytes32>(low), reinterpret_cast<Bytes32>(high), 0, 2,
+                              4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38,
+                              40, 42, 44, 46, 48, 50, 52, 54, 56, 58, 60, 62);
+  std::uint64_t quarters[4];
+  std::memcpy(quarters, &bytes, sizeof(quarters));
+  return byte_mask(quarters[0]) | (byte_mask(quarters[1]) << 8U) | (byte_mask(quarters[2]) << 16U) |
+         (byte_mask(quarters[3]) << 24U);
+}
+
+// full_test16 for the 32 pixels centre[0..31] (one AVX2 register per step; two SSE2 / NEON
+// registers): the same scores, a bit per lane with a nonzero score.
 LCV_PIXEL_CLONES
-void resize_row(const std::uint8_t* __restrict row0, const std::uint8_t* __restrict row1,
-                std::uint32_t wy, std::uint32_t source_width,
-                const std::uint32_t* __restrict resize_x, std::uint32_t width,
-                std::uint32_t* __restrict blend, std::uint8_t* __restrict out_row) noexcept {
-  for (std::uint32_t x = 0; x < source_width; ++x) {
-    blend[x] = row0[x] * (kResizeOne - wy) + row1[x] * wy;
+std::uint32_t full_test32(const std::uint8_t* centre, const std::ptrdiff_t* circle,
+                          std::uint8_t threshold, std::uint16_t* scores) noexcept {
+  Bytes32 c;
+  std::memcpy(&c, centre, sizeof(c));
+  Bytes32 high;
+  Bytes32 low;
+  saturated_bounds(c, Bytes32{} + threshold, &high, &low);
+  Bytes32 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8
+  Bytes32 dark_bits[2] = {};
+  for (int i = 0; i < 16; ++i) {
+    Bytes32 v;
+    std::memcpy(&v, centre + circle[i], sizeof(v));
+    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
+    bright_bits[i / 8] |= reinterpret_cast<Bytes32>(v > high) & bit;
+    dark_bits[i / 8] |= reinterpret_cast<Bytes32>(v < low) & bit;
   }
-  blend[source_width] = blend[source_width - 1U];
-  for (std::uint32_t x = 0; x < width; ++x) {
-    const std::uint32_t fx = resize_x[x];
-    const std::uint32_t x0 = fx >> 16U;
-    const std::uint32_t wx = (fx >> (16U - kResizeBits)) & (kResizeOne - 1U);
-    out_row[x] = static_cast<std::uint8_t>(
-        (blend[x0] * (kResizeOne - wx) + blend[x0 + 1U] * wx + (1U << (2U * kResizeBits - 1U))) >>
-        (2U * kResizeBits));
+  const Words16 zero = {};
+  const Words16 bright_arc_low =
+      reinterpret_cast<Words16>(arcs_of_nine(masks_low(bright_bits[0], bright_bits[1])) != zero);
+  const Words16 bright_arc_high =
+      reinterpret_cast<Words16>(arcs_of_nine(masks_high(bright_bits[0], bright_bits[1])) != zero);
+  const Words16 dark_arc_low =
+      reinterpret_cast<Words16>(arcs_of_nine(masks_low(dark_bits[0], dark_bits[1])) != zero);
+  const Words16 dark_arc_high =
+      reinterpret_cast<Words16>(arcs_of_nine(masks_high(dark_bits[0], dark_bits[1])) != zero);
+  const Words16 arc_low = bright_arc_low | dark_arc_low;
+  const Words16 arc_high = bright_arc_high | dark_arc_high;
+  const std::uint32_t nonzero = lane_bits(arc_low, arc_high);
+  if (nonzero == 0) {
+    std::memset(scores, 0, 32 * sizeof(std::uint16_t));
+    return 0;
+  }
+  Words16 bright_low = {};
+  Words16 bright_high = {};
+  Words16 dark_low = {};
+  Words16 dark_high = {};
+  for (int i = 0; i < 16; ++i) {
+    Bytes32 v;
+    std::memcpy(&v, centre + circle[i], sizeof(v));
+    const Bytes32 above = (v - high) & reinterpret_cast<Bytes32>(v > high);
+    const Bytes32 below = (low - v) & reinterpret_cast<Bytes32>(v < low);
+    bright_low += widen_low(above);
+    bright_high += widen_high(above);
+    dark_low += widen_low(below);
+    dark_high += widen_high(below);
+  }
+  const Words16 score_low = (bright_low & bright_arc_low) | (dark_low & dark_arc_low);
+  const Words16 score_high = (bright_high & bright_arc_high) | (dark_high & dark_arc_high);
+  std::memcpy(scores, &score_low, sizeof(score_low));
+  std::memcpy(scores + 16, &score_high, sizeof(score_high));
+  return nonzero;
+}
+
+// Vector byte picks with a variable mask (__builtin_shuffle: pshufb, tbl) are GCC's; a Clang
+// build (the fuzz preset) takes the scalar loops, which compute the same.
+#if defined(__GNUC__) && !defined(__clang__)
+#define LCV_HAVE_BYTE_PICK 1
+#endif
+
+// 8 lanes of 32 bits.
+using Dwords8 = std::uint32_t __attribute__((vector_size(32)));
+
+Dwords8 load8d(const std::uint32_t* p) noexcept {
+  Dwords8 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+
+// The bilinear resize is separable and exact: every output pixel is
+// (sum over its 2 x 2 source pixels of wx * wy * pixel + 2^21) >> 22 with 11-bit weights, rounded
+// once, so the horizontal blend of each source row can come first (<= 255 * 2048, then <= 255 *
+// 2^22 + 2^21 < 2^32 after the vertical one: no intermediate rounds or overflows). The horizontal
+// blend of one source row: out[x] = row[x0] * weights[x] + row[x1] * weights[width + x] with x0 =
+// resize_x[x] >> 16, x1 = min(x0 + 1, source_width - 1) and weights 2048 - wx and wx. The first
+// vector_columns columns (a multiple of 8) 8 at a time: the 16 source bytes from sources[x / 8]
+// picked by masks[4 x ..] (lanes 0..7: row[x0]) and masks[4 x + 16 ..] (lanes 0..7: row[x0 + 1]),
+// both within the 16 bytes; lanes 8..15 of each mask are unused.
+LCV_PIXEL_CLONES
+void resize_horizontal(const std::uint8_t* __restrict row, std::uint32_t source_width,
+                       const std::uint32_t* __restrict resize_x,
+                       const std::uint32_t* __restrict weights,
+                       const std::uint32_t* __restrict sources,
+                       const std::uint8_t* __restrict masks, std::uint32_t vector_columns,
+                       std::uint32_t width, std::uint32_t* __restrict out) noexcept {
+  std::uint32_t x = 0;
+#if defined(LCV_HAVE_BYTE_PICK)
+  for (; x < vector_columns; x += 8U) {
+    const Bytes16 bytes = load16(row + sources[x / 8U]);
+    const Bytes16 left_picked = __builtin_shuffle(bytes, load16(masks + 4U * x));
+    const Bytes16 right_picked = __builtin_shuffle(bytes, load16(masks + 4U * x + 16U));
+    const Dwords8 left = __builtin_convertvector(
+        __builtin_shufflevector(left_picked, left_picked, 0, 1, 2, 3, 4, 5, 6, 7), Dwords8);
+    const Dwords8 right = __builtin_convertvector(
+        __builtin_shufflevector(right_picked, right_picked, 0, 1, 2, 3, 4, 5, 6, 7), Dwords8);
+    const Dwords8 sum = left * load8d(weights + x) + right * load8d(weights + width + x);
+    std::memcpy(out + x, &sum, sizeof(sum));
+  }
+#else
+  static_cast<void>(sources);
+  static_cast<void>(masks);
+  static_cast<void>(vector_columns);
+#endif
+  for (; x < width; ++x) {
+    const std::uint32_t x0 = resize_x[x] >> 16U;
+    const std::uint32_t x1 = std::min(x0 + 1U, source_width - 1U);
+    out[x] = row[x0] * weights[x] + row[x1] * weights[width + x];
+  }
+}
+
+// The vertical blend of two horizontal blends (resize_horizontal) with the 11-bit weight wy of the
+// lower one, rounded once into an output row.
+LCV_PIXEL_CLONES
+void resize_vertical(const std::uint32_t* __restrict upper, const std::uint32_t* __restrict lower,
+                     std::uint32_t wy, std::uint32_t width,
+                     std::uint8_t* __restrict out_row) noexcept {
+  const std::uint32_t wu = kResizeOne - wy;
+  constexpr std::uint32_t kHalf = 1U << (2U * kResizeBits - 1U);
+  std::uint32_t x = 0;
+  for (; x + 16U <= width; x += 16U) {
+    const Dwords8 low =
+        (load8d(upper + x) * wu + load8d(lower + x) * wy + kHalf) >> (2U * kResizeBits);
+    const Dwords8 high =
+        (load8d(upper + x + 8U) * wu + load8d(lower + x + 8U) * wy + kHalf) >> (2U * kResizeBits);
+    // The low byte of each lane (< 256 each).
+    const Bytes16 bytes =
+        __builtin_shufflevector(reinterpret_cast<Bytes32>(low), reinterpret_cast<Bytes32>(high), 0,
+                                4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52, 56, 60);
+    std::memcpy(out_row + x, &bytes, sizeof(bytes));
+  }
+  for (; x < width; ++x) {
+    out_row[x] =
+        static_cast<std::uint8_t>((upper[x] * wu + lower[x] * wy + kHalf) >> (2U * kResizeBits));
   }
 }
 
@@ -379,6 +530,39 @@ void smooth_rows(const std::uint8_t* pixels, std::size_t stride, std::uint32_t w
       out_row[x] = static_cast<std::uint16_t>(sum);
     }
   }
+}
+
+// The intensity-centroid moments m10 = sum dx I and m01 = sum dy I over the disc |dy| <= 15,
+// |dx| <= half_width[|dy|] around centre: one 32-byte row (dx = -15..16) at a time, masked by
+// masks[|dy|] (0xFFFF on the disc's lanes; dx = 16 is never on it), into per-column sums (<= 31 *
+// 255) and per-column sums of dy I (16-bit lanes modulo 2^16; the exact value lies within +-255 *
+// 120, so the lane read as int16 is exact). Integer lanes: the same sums everywhere.
+LCV_PIXEL_CLONES
+void disc_moments(const std::uint8_t* centre, std::ptrdiff_t stride,
+                  const std::uint16_t (*masks)[32], std::int64_t* m10, std::int64_t* m01) noexcept {
+  Words16 columns[2] = {};
+  Words16 weighted[2] = {};
+  for (std::int32_t dy = -FastOrbExtractor::kPatchRadius; dy <= FastOrbExtractor::kPatchRadius;
+       ++dy) {
+    const std::uint8_t* const row = centre + dy * stride - FastOrbExtractor::kPatchRadius;
+    const std::uint16_t(&mask)[32] = masks[dy < 0 ? -dy : dy];
+    const auto factor = static_cast<std::uint16_t>(dy);  // modulo 2^16
+    for (int half = 0; half < 2; ++half) {
+      const Words16 v = widen16(row + 16 * half) & load16w(mask + 16 * half);
+      columns[half] += v;
+      weighted[half] += v * factor;
+    }
+  }
+  std::int64_t sum10 = 0;
+  std::int64_t sum01 = 0;
+  for (int lane = 0; lane < 32; ++lane) {
+    const std::uint16_t column = columns[lane / 16][lane % 16];
+    const auto moment = static_cast<std::int16_t>(weighted[lane / 16][lane % 16]);
+    sum10 += std::int64_t{lane - FastOrbExtractor::kPatchRadius} * column;
+    sum01 += moment;
+  }
+  *m10 = sum10;
+  *m01 = sum01;
 }
 
 }  // namespace
@@ -514,7 +698,10 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   const std::size_t width = max_width_;
   pyramid_.reset(new (std::nothrow) std::uint8_t[std::max<std::size_t>(1, pixels - level0)]());
   smoothed_.reset(new (std::nothrow) std::uint16_t[pixels]());
-  row_work_.reset(new (std::nothrow) std::uint32_t[width + 1U]());
+  row_work_.reset(new (std::nothrow) std::uint32_t[2U * width]());
+  resize_weights_.reset(new (std::nothrow) std::uint32_t[2U * width]());
+  resize_sources_.reset(new (std::nothrow) std::uint32_t[width / 8U + 1U]());
+  resize_masks_.reset(new (std::nothrow) std::uint8_t[4U * width + 32U]());
   smooth_row_.reset(new (std::nothrow) std::uint16_t[width]());
   resize_x_.reset(new (std::nothrow) std::uint32_t[width]());
   scores_.reset(new (std::nothrow) std::uint16_t[3U * width]());
@@ -530,14 +717,16 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
   cell_counts_.reset(new (std::nothrow) std::uint32_t[cells_]());
   rotated_.reset(new (std::nothrow) OrbPatternPair[std::size_t{kAngleBins} * kDescriptorPairs]());
-  if (!pyramid_ || !smoothed_ || !row_work_ || !smooth_row_ || !resize_x_ || !scores_ ||
-      !column_cell_ || !compass_flags_ || !heaps_ || !heap_sizes_ || !candidates_ || !order_ ||
-      !taken_ || !selected_ || !bins_ || !cell_counts_ || !rotated_) {
+  if (!pyramid_ || !smoothed_ || !row_work_ || !resize_weights_ || !resize_sources_ ||
+      !resize_masks_ || !smooth_row_ || !resize_x_ || !scores_ || !column_cell_ ||
+      !compass_flags_ || !heaps_ || !heap_sizes_ || !candidates_ || !order_ || !taken_ ||
+      !selected_ || !bins_ || !cell_counts_ || !rotated_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
   }
-  storage_bytes_ = (pixels - level0) + pixels * 2U + (width + 1U) * 4U + width * 2U + width * 4U +
+  storage_bytes_ = (pixels - level0) + pixels * 2U + 2U * width * 4U + 2U * width * 4U +
+                   (width / 8U + 1U) * 4U + (4U * width + 32U) + width * 2U + width * 4U +
                    3U * width * 2U + 3U * width * 2U + width * 2U + (width + 16U) +
                    candidate_capacity_ * 8U + std::size_t{levels_} * cells_ * 2U +
                    candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 5U +
@@ -565,7 +754,10 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
     while ((half + 1) * (half + 1) + dy * dy <= kPatchRadius * kPatchRadius + kPatchRadius) {
       ++half;
     }
-    disc_half_width_[dy] = half;
+    for (std::int32_t lane = 0; lane < 32; ++lane) {
+      const std::int32_t dx = lane - kPatchRadius;
+      disc_masks_[dy][lane] = (dx < 0 ? -dx : dx) <= half ? 0xFFFFU : 0U;
+    }
   }
   initialised_ = true;
   return Status();
@@ -604,6 +796,18 @@ const std::uint16_t* FastOrbExtractor::last_smoothed_level(std::uint32_t level,
   return geometry_[level].smoothed;
 }
 
+const std::uint8_t* FastOrbExtractor::last_level(std::uint32_t level, std::uint32_t* width,
+                                                 std::uint32_t* height,
+                                                 std::size_t* stride) const noexcept {
+  if (level >= last_levels_ || width == nullptr || height == nullptr || stride == nullptr) {
+    return nullptr;
+  }
+  *width = geometry_[level].width;
+  *height = geometry_[level].height;
+  *stride = geometry_[level].stride;
+  return geometry_[level].pixels;
+}
+
 FastOrbWork FastOrbExtractor::work_bound(std::uint32_t width, std::uint32_t height) const noexcept {
   FastOrbWork bound;
   std::uint32_t largest_capacity = 0;
@@ -635,19 +839,64 @@ void FastOrbExtractor::build_level(std::uint32_t level, const std::uint8_t* sour
   const std::uint32_t width = geometry.width;
   const std::uint32_t height = geometry.height;
   std::uint8_t* const out = pyramid_.get() + (level_offset_[level] - level_offset_[1]);
-  // Source column of each output column: (x + 1/2) * sw / w - 1/2 in 16.16 (>= 0 as sw >= w).
+  // Source column of each output column: (x + 1/2) * sw / w - 1/2 in 16.16 (>= 0 as sw >= w),
+  // its weights, and the blocks of 8 columns whose picks lie within 16 bytes of the row (a prefix;
+  // resize_horizontal).
+  std::uint32_t* const weights = resize_weights_.get();
+  std::uint32_t vector_columns = 0;
+  bool vector_prefix = true;
   for (std::uint32_t x = 0; x < width; ++x) {
     resize_x_[x] = static_cast<std::uint32_t>(((std::int64_t{2} * x + 1) * source_width - width) *
                                               65536 / (std::int64_t{2} * width));
+    const std::uint32_t wx = (resize_x_[x] >> (16U - kResizeBits)) & (kResizeOne - 1U);
+    weights[x] = kResizeOne - wx;
+    weights[width + x] = wx;
+    if (vector_prefix && x % 8U == 7U) {
+      const std::uint32_t first = resize_x_[x - 7U] >> 16U;
+      if ((resize_x_[x] >> 16U) + 1U - first > 15U || first + 16U > source_width) {
+        vector_prefix = false;
+        continue;
+      }
+      resize_sources_[x / 8U] = first;
+      std::uint8_t* const mask = resize_masks_.get() + 4U * (x - 7U);
+      for (std::uint32_t k = 0; k < 8U; ++k) {
+        mask[k] = static_cast<std::uint8_t>((resize_x_[x - 7U + k] >> 16U) - first);
+        mask[8U + k] = 0;
+        mask[16U + k] = static_cast<std::uint8_t>(mask[k] + 1U);
+        mask[24U + k] = 0;
+      }
+      vector_columns = x + 1U;
+    }
   }
+  // Each output row blends the horizontal blends of source rows y0 and y1 = min(y0 + 1, sh - 1);
+  // y0 never decreases, so the two last blended rows are kept.
+  std::uint32_t* blended[2] = {row_work_.get(), row_work_.get() + width};
+  std::int64_t blended_row[2] = {-1, -1};  // source row in blended[0] (upper), blended[1]
+  auto blend = [&](std::uint32_t slot, std::uint32_t source_row) {
+    resize_horizontal(source + source_row * source_stride, source_width, resize_x_.get(), weights,
+                      resize_sources_.get(), resize_masks_.get(), vector_columns, width,
+                      blended[slot]);
+    blended_row[slot] = source_row;
+  };
   for (std::uint32_t y = 0; y < height; ++y) {
     const auto fy = static_cast<std::uint32_t>(
         ((std::int64_t{2} * y + 1) * source_height - height) * 65536 / (std::int64_t{2} * height));
     const std::uint32_t y0 = fy >> 16U;
     const std::uint32_t y1 = std::min(y0 + 1U, source_height - 1U);
     const std::uint32_t wy = (fy >> (16U - kResizeBits)) & (kResizeOne - 1U);
-    resize_row(source + y0 * source_stride, source + y1 * source_stride, wy, source_width,
-               resize_x_.get(), width, row_work_.get(), out + std::size_t{y} * width);
+    if (blended_row[0] != y0) {
+      if (blended_row[1] == y0) {
+        std::swap(blended[0], blended[1]);
+        blended_row[0] = y0;
+        blended_row[1] = -1;
+      } else {
+        blend(0, y0);
+      }
+    }
+    if (y1 != y0 && blended_row[1] != y1) {
+      blend(1, y1);
+    }
+    resize_vertical(blended[0], blended[y1 != y0 ? 1 : 0], wy, width, out + std::size_t{y} * width);
   }
   geometry.pixels = out;
   geometry.stride = width;
@@ -744,22 +993,24 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
     const int low = c - threshold;
     std::uint32_t bright = 0;
     std::uint32_t dark = 0;
-    int bright_sum = 0;
-    int dark_sum = 0;
     for (int i = 0; i < 16; ++i) {
       const int v = centre[circle[i]];
       bright |= static_cast<std::uint32_t>(v > high) << i;
       dark |= static_cast<std::uint32_t>(v < low) << i;
-      bright_sum += std::max(0, v - high);
-      dark_sum += std::max(0, low - v);
     }
+    // The sum only where an arc of 9 holds (most compass survivors have none; bright and dark
+    // arcs of 9 cannot both hold on 16 pixels).
+    int sum = 0;
     if (has_arc_of_nine(bright)) {
-      return static_cast<std::uint16_t>(bright_sum);
+      for (int i = 0; i < 16; ++i) {
+        sum += std::max(0, centre[circle[i]] - high);
+      }
+    } else if (has_arc_of_nine(dark)) {
+      for (int i = 0; i < 16; ++i) {
+        sum += std::max(0, low - centre[circle[i]]);
+      }
     }
-    if (has_arc_of_nine(dark)) {
-      return static_cast<std::uint16_t>(dark_sum);
-    }
-    return 0;
+    return static_cast<std::uint16_t>(sum);
   };
   for (std::uint32_t y = b; y <= height - b; ++y) {
     const std::uint32_t slot = (y - b) % 3U;
@@ -775,10 +1026,30 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
       std::uint8_t* const flags = compass_flags_.get();
       compass_row(p, stride, b, end, static_cast<std::uint8_t>(threshold), flags);
       std::memset(flags + end, 0, 16);  // the last block reads 16 flags
-      // The full test where the compass test passed: 16 pixels at once in a dense block (a pixel
+      // The full test of every 32-pixel block with a compass survivor, 32 pixels at once (a pixel
       // that failed the compass test has no arc of 9: its lane scores 0, as the scalar path, which
-      // does not test it at all, leaves it), one at a time otherwise; in column order either way.
-      for (std::uint32_t x = b; x < end; x += 16U) {
+      // does not test it at all, leaves it); the row's tail 16 at once, then one at a time; in
+      // column order either way.
+      std::uint32_t x = b;
+      for (; x + 32U <= end; x += 32U) {
+        std::uint64_t quarters[4];
+        std::memcpy(quarters, flags + x, sizeof(quarters));
+        if ((quarters[0] | quarters[1] | quarters[2] | quarters[3]) == 0) {
+          continue;
+        }
+        full_tests += static_cast<std::uint64_t>(
+            (__builtin_popcountll(quarters[0]) + __builtin_popcountll(quarters[1]) +
+             __builtin_popcountll(quarters[2]) + __builtin_popcountll(quarters[3])) /
+            8);
+        std::uint32_t nonzero =
+            full_test32(p + x, circle, static_cast<std::uint8_t>(threshold), current + x);
+        while (nonzero != 0) {
+          const auto lane = static_cast<std::uint32_t>(__builtin_ctz(nonzero));
+          nonzero &= nonzero - 1U;
+          current_corners[found++] = static_cast<std::uint16_t>(x + lane);
+        }
+      }
+      for (; x < end; x += 16U) {
         std::uint64_t halves[2];
         std::memcpy(halves, flags + x, sizeof(halves));
         const int flagged = (__builtin_popcountll(halves[0]) + __builtin_popcountll(halves[1])) / 8;
@@ -786,7 +1057,7 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
           continue;
         }
         full_tests += static_cast<std::uint64_t>(flagged);
-        if (flagged >= kVectorFullTestMinimum && x + 16U <= end) {
+        if (x + 16U <= end) {
           std::uint32_t nonzero =
               full_test16(p + x, circle, static_cast<std::uint8_t>(threshold), current + x);
           while (nonzero != 0) {
@@ -842,8 +1113,13 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
       for (std::uint32_t k = 0; k < corner_counts[middle_slot]; ++k) {
         const std::uint32_t x = middle_corners[k];
         const std::uint16_t s = middle[x];
-        if (s > middle[x - 1] && s >= middle[x + 1] && s > above[x - 1] && s > above[x] &&
-            s > above[x + 1] && s >= below[x - 1] && s >= below[x] && s >= below[x + 1]) {
+        // All eight comparisons, without a branch each (their outcomes are unpredictable).
+        const bool maximum =
+            static_cast<int>(s > middle[x - 1]) & static_cast<int>(s >= middle[x + 1]) &
+            static_cast<int>(s > above[x - 1]) & static_cast<int>(s > above[x]) &
+            static_cast<int>(s > above[x + 1]) & static_cast<int>(s >= below[x - 1]) &
+            static_cast<int>(s >= below[x]) & static_cast<int>(s >= below[x + 1]);
+        if (maximum) {
           ++corners;
           insert(cell_row + column_cell_[x - b],
                  (std::uint64_t{s} << 40U) | (std::uint64_t{row} << 20U) | x);
@@ -965,21 +1241,9 @@ std::uint32_t FastOrbExtractor::orientation(const Candidate& candidate) const no
   const auto y = static_cast<std::int32_t>((candidate.key >> 20U) & 0xFFFFFU);
   const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
   // Intensity centroid (Rosin 1999; ORB section 3.2): m10 = sum dx I, m01 = sum dy I on the disc.
-  const std::uint8_t* const centre = geometry.pixels + y * stride + x;
   std::int64_t m10 = 0;
   std::int64_t m01 = 0;
-  for (std::int32_t dy = -kPatchRadius; dy <= kPatchRadius; ++dy) {
-    const std::int32_t half = disc_half_width_[dy < 0 ? -dy : dy];
-    const std::uint8_t* const r = centre + dy * stride;
-    std::int32_t row_sum = 0;
-    std::int32_t row_moment = 0;
-    for (std::int32_t dx = -half; dx <= half; ++dx) {
-      row_sum += r[dx];
-      row_moment += dx * r[dx];
-    }
-    m10 += row_moment;
-    m01 += std::int64_t{dy} * row_sum;
-  }
+  disc_moments(geometry.pixels + y * stride + x, stride, disc_masks_, &m10, &m01);
   return binary_angle_atan2(m01, m10);
 }
 

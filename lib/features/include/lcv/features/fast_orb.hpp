@@ -7,7 +7,9 @@
 //      double multiplication: exact IEEE operations, no libm). Level l is the bilinear resize of
 //      level l-1, in fixed point: source coordinate (x + 1/2) * w_src / w_dst - 1/2 in 16.16,
 //      weights of 11 bits, one rounding at the end ((sum + 2^21) >> 22). Level 0 is the input image
-//      itself.
+//      itself. The sum is exact, so it is computed horizontally first (each source row blended
+//      once, 8 columns at a time by byte picks where their sources lie within 16 bytes), then
+//      vertically.
 //   2. FAST-9 (E. Rosten, T. Drummond, ECCV 2006) on the 16-pixel Bresenham circle of radius 3 with
 //      threshold t = fast_threshold, inside a border of max(edge_threshold, kMinimumBorder) pixels.
 //      A branch-free row pass first tests the 4 compass pixels (an arc of 9 contiguous pixels holds
@@ -15,10 +17,11 @@
 //      darker pixels, 9 contiguous bits). Score: sum over the arc polarity of (|I_p - I_c| - t),
 //      the SAD score of the FAST paper. 3x3 non-maximum suppression runs one row behind detection
 //      (strictly larger than the neighbours above/left, at least as large as those below/right).
-//      A 16-pixel block with at least 3 compass survivors gets the full test of all 16 at once
-//      (vector lanes: masks and arcs first, sums only if a lane has an arc), a row with a corner
-//      per 24 columns or more the suppression of 16 columns at once; both decide exactly as the
-//      one-pixel code (a pixel that fails the compass test has no arc), in the same column order.
+//      A 32-pixel block with a compass survivor gets the full test of all 32 at once (vector
+//      lanes: masks and arcs first, sums only if a lane has an arc; a row's tail 16 at once, then
+//      one by one), a row with a corner per 6 columns or more the suppression of 16 columns at
+//      once; both decide exactly as the one-pixel code (a pixel that fails the compass test has no
+//      arc), in the same column order.
 //   3. Budget during detection: the detection area of each level is cut into grid_columns x
 //      grid_rows cells; each cell owns a fixed-size min-heap of capacity
 //      max(1, floor(2 candidates_l / cells)), candidates_l the level's share of candidate_features
@@ -35,9 +38,9 @@
 //      geometric share with its own quota; selecting across levels by response halved the VO
 //      drift on the simulated campus: docs/vision.md.)
 //   6. Orientation of each kept feature: intensity centroid on the disc of radius kPatchRadius
-//   (15),
-//      integer moments m10, m01, angle atan2(m01, m10) by a 24-step integer CORDIC (own, in this
-//      module) as a binary angle (2^16 = one turn); Keypoint::angle = angle * 360 / 2^16 (exact).
+//      (15), integer moments m10, m01 (per-column sums in 16-bit lanes, one 32-pixel row at a
+//      time), angle atan2(m01, m10) by a 24-step integer CORDIC (own, in this module) as a binary
+//      angle (2^16 = one turn); Keypoint::angle = angle * 360 / 2^16 (exact).
 //   7. Descriptor: 256 intensity comparisons on the level smoothed by the separable 9x9 binomial
 //      kernel [1 8 28 56 70 56 28 8 1]^2 (sigma = sqrt 2; integer: the vertical pass divided by
 //      256 with truncation, the horizontal one kept as a 16-bit sum), with the
@@ -53,17 +56,18 @@
 //      coordinates ((x_l + 1/2) * W / w_l - 1/2), octave = l, response = R * 2^-20.
 //   Everything on the decision path is integer (or IEEE float/double multiply, divide and
 //   conversion, exactly specified): the same image gives the same features bit for bit on x86-64
-//   and aarch64. The pixel kernels (resize row, smoothing, compass test, full test, suppression)
-//   use GCC vector extensions on integer lanes only, and on x86-64 are built twice, for AVX2 and
-//   for the SSE2 baseline (chosen at load time, GNU ifunc; not under the sanitizers): every build
-//   computes the same bits, which the golden digests check on each target.
+//   and aarch64. The pixel kernels (resize, smoothing, compass test, full test, suppression,
+//   moments) use GCC vector extensions on integer lanes only, and on x86-64 are built twice, for
+//   AVX2 and for the SSE2 baseline (chosen at load time, GNU ifunc; not under the sanitizers):
+//   every build computes the same bits, which the golden digests check on each target.
 //
 // Contract
 // - init(options) allocates everything (pyramid and smoothed levels for max_image_width x
 //   max_image_height, heaps, candidates, rotated patterns, one angle-bin byte per feature):
 //   storage_bytes() reports it, about 3 * W * H * (1 + s^-2 + s^-4 + ...) bytes, 3.5 MB for
 //   752x480 with 8 levels of 1.2.
-// - last_feature_origin() and last_smoothed_level() read what the last extract() left (O(1), no
+// - last_feature_origin(), last_level() and last_smoothed_level() read what the last extract() left
+// (O(1), no
 //   allocation); the smoothed levels stay valid until the next extract() or init().
 // - extract() allocates nothing, throws nothing (noexcept), and its work is bounded by constants
 //   of the configuration and the image size, not by its texture (work_bound(), FastOrbWork):
@@ -189,6 +193,11 @@ class FastOrbExtractor {
   /// the last call did not build that level.
   [[nodiscard]] const std::uint16_t* last_smoothed_level(std::uint32_t level, std::uint32_t* width,
                                                          std::uint32_t* height) const noexcept;
+  /// The pyramid level `level` of the last extract() call (level 0: the caller's image, which must
+  /// still be alive), with its row stride in bytes; nullptr if the last call did not build it.
+  [[nodiscard]] const std::uint8_t* last_level(std::uint32_t level, std::uint32_t* width,
+                                               std::uint32_t* height,
+                                               std::size_t* stride) const noexcept;
   [[nodiscard]] std::size_t storage_bytes() const noexcept { return storage_bytes_; }
   [[nodiscard]] std::uint32_t border() const noexcept { return border_; }
 
@@ -234,10 +243,13 @@ class FastOrbExtractor {
   std::uint32_t candidate_capacity_ = 0;
 
   std::unique_ptr<std::uint8_t[]> pyramid_;          // levels 1..L-1
-  std::unique_ptr<std::uint16_t[]> smoothed_;        // levels 0..L-1, binomial 5x5 sums
-  std::unique_ptr<std::uint32_t[]> row_work_;        // resize: vertical blend of two rows
+  std::unique_ptr<std::uint16_t[]> smoothed_;        // levels 0..L-1, binomial 9x9 sums
+  std::unique_ptr<std::uint32_t[]> row_work_;        // resize: horizontal blends of two rows
   std::unique_ptr<std::uint16_t[]> smooth_row_;      // smoothing: vertical sums of one row
   std::unique_ptr<std::uint32_t[]> resize_x_;        // resize: source column (16.16 start)
+  std::unique_ptr<std::uint32_t[]> resize_weights_;  // resize: 2048 - wx, then wx, per column
+  std::unique_ptr<std::uint32_t[]> resize_sources_;  // resize: first source column of 8 columns
+  std::unique_ptr<std::uint8_t[]> resize_masks_;     // resize: byte picks of 8 columns (16 each)
   std::unique_ptr<std::uint16_t[]> scores_;          // 3 rows of FAST scores
   std::unique_ptr<std::uint16_t[]> corner_columns_;  // 3 rows of corner columns
   std::unique_ptr<std::uint16_t[]> column_cell_;     // detection column -> grid column
@@ -250,8 +262,8 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint32_t[]> selected_;  // candidate indices of the output
   std::unique_ptr<std::uint8_t[]> bins_;       // angle bin of each output feature
   std::unique_ptr<std::uint32_t[]> cell_counts_;
-  std::unique_ptr<OrbPatternPair[]> rotated_;  // kAngleBins x kDescriptorPairs
-  std::int32_t disc_half_width_[kPatchRadius + 1] = {};
+  std::unique_ptr<OrbPatternPair[]> rotated_;            // kAngleBins x kDescriptorPairs
+  std::uint16_t disc_masks_[kPatchRadius + 1][32] = {};  // disc lanes of dx = -15..16 per |dy|
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;
