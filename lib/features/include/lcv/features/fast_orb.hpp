@@ -253,7 +253,6 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint16_t[]> scores_;          // 3 rows of FAST scores
   std::unique_ptr<std::uint16_t[]> corner_columns_;  // 3 rows of corner columns
   std::unique_ptr<std::uint16_t[]> column_cell_;     // detection column -> grid column
-  std::unique_ptr<std::uint8_t[]> compass_flags_;    // compass flags of a row (+ 16 zero bytes)
   std::unique_ptr<std::uint64_t[]> heaps_;           // all cells' heaps
   std::unique_ptr<std::uint16_t[]> heap_sizes_;      // per level and cell
   std::unique_ptr<Candidate[]> candidates_;
