@@ -9,9 +9,7 @@ namespace lcv {
 
 namespace {
 
-constexpr std::int32_t kSmoothRadius = 4;
-__extension__ typedef unsigned __int128
-    U128;  // GCC and Clang on x86-64 and aarch64  // the extractor's smoothed levels: [4, w - 4)
+__extension__ typedef unsigned __int128 U128;  // GCC and Clang on x86-64 and aarch64
 
 std::int64_t divide_rounded(std::int64_t numerator, std::int64_t denominator) noexcept {
   return numerator >= 0 ? (numerator + denominator / 2) / denominator
@@ -69,29 +67,25 @@ bool OrbPatchSet::add_feature(const FastOrbExtractor& extractor, std::uint32_t i
   if (!extractor.last_feature_origin(index, &origin)) {
     return false;
   }
-  std::uint32_t width = 0;
-  std::uint32_t height = 0;
-  const std::uint16_t* const smoothed =
-      extractor.last_smoothed_level(origin.level, &width, &height);
-  if (smoothed == nullptr) {
+  std::uint16_t patch[FastOrbExtractor::kPatchSide * FastOrbExtractor::kPatchSide];
+  if (!extractor.last_smoothed_patch(index, patch)) {
     return false;
   }
+  constexpr std::int32_t kRadius = FastOrbExtractor::kPatchRadius;
+  constexpr std::int32_t kSide = static_cast<std::int32_t>(FastOrbExtractor::kPatchSide);
   const std::size_t points = point_x_.size();
   std::vector<std::size_t> offsets(points);
   for (std::size_t k = 0; k < points; ++k) {
     std::int32_t rx = 0;
     std::int32_t ry = 0;
     rotate_orb_point(origin.angle_bin, point_x_[k], point_y_[k], &rx, &ry);
-    const std::int64_t x = std::int64_t{origin.x} + rx;
-    const std::int64_t y = std::int64_t{origin.y} + ry;
-    if (x < kSmoothRadius || y < kSmoothRadius || x + kSmoothRadius >= width ||
-        y + kSmoothRadius >= height) {
+    if (rx < -kRadius || rx > kRadius || ry < -kRadius || ry > kRadius) {
       return false;
     }
-    offsets[k] = static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x);
+    offsets[k] = static_cast<std::size_t>((ry + kRadius) * kSide + rx + kRadius);
   }
   for (std::size_t k = 0; k < points; ++k) {
-    values_[k].push_back(smoothed[offsets[k]]);
+    values_[k].push_back(patch[offsets[k]]);
   }
   ++patches_;
   return true;

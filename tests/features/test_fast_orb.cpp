@@ -334,11 +334,12 @@ TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
   EXPECT_EQ(hash, 0x36f859faf69d3f65ULL);
 }
 
-// The pyramid, the smoothed levels and the orientations by their definitions, one pixel at a time
-// (the references of the vectorised resize, smoothing and moments): bilinear with 11-bit weights
-// rounded once, the 9x9 binomial (vertical sum >> 8, then the horizontal sum), the intensity
-// centroid on the disc dx^2 + dy^2 <= 15^2 + 15. Sizes with and without whole vector blocks.
-TEST(FastOrb, PyramidSmoothingAndOrientationEqualTheirDefinitions) {
+// The pyramid, the orientations, the smoothed patches and the descriptors by their definitions,
+// one pixel at a time (the references of the vectorised resize, moments and smoothing): bilinear
+// with 11-bit weights rounded once, the intensity centroid on the disc dx^2 + dy^2 <= 15^2 + 15,
+// the 9x9 binomial (vertical sum >> 8, then the horizontal sum), the rotated pattern's tests.
+// Sizes with and without whole vector blocks.
+TEST(FastOrb, PyramidOrientationSmoothingAndDescriptorsEqualTheirDefinitions) {
   struct Case {
     cv::Mat image;
     const char* name;
@@ -353,6 +354,8 @@ TEST(FastOrb, PyramidSmoothingAndOrientationEqualTheirDefinitions) {
     FeatureSet features;
     ASSERT_TRUE(features.init(500).ok());
     ASSERT_TRUE(extractor.extract(test.image, &features).ok());
+    OrbPatternPair pattern[FastOrbExtractor::kDescriptorPairs];
+    orb_pattern(31, pattern);
     std::uint64_t pixels = 0;
     for (std::uint32_t level = 0;; ++level) {
       std::uint32_t w = 0;
@@ -393,30 +396,6 @@ TEST(FastOrb, PyramidSmoothingAndOrientationEqualTheirDefinitions) {
           }
         }
       }
-      std::uint32_t smoothed_width = 0;
-      std::uint32_t smoothed_height = 0;
-      const std::uint16_t* const smoothed =
-          extractor.last_smoothed_level(level, &smoothed_width, &smoothed_height);
-      ASSERT_NE(smoothed, nullptr);
-      ASSERT_EQ(smoothed_width, w);
-      static constexpr std::uint32_t kBinomial[9] = {1, 8, 28, 56, 70, 56, 28, 8, 1};
-      std::vector<std::uint32_t> vertical(w);
-      for (std::uint32_t y = 4; y + 4 < h; ++y) {
-        for (std::uint32_t x = 0; x < w; ++x) {
-          std::uint32_t sum = 0;
-          for (std::uint32_t j = 0; j < 9; ++j) {
-            sum += kBinomial[j] * out[(y + j - 4U) * stride + x];
-          }
-          vertical[x] = sum >> 8U;
-        }
-        for (std::uint32_t x = 4; x + 4 < w; ++x) {
-          std::uint32_t sum = 0;
-          for (std::uint32_t i = 0; i < 9; ++i) {
-            sum += kBinomial[i] * vertical[x + i - 4U];
-          }
-          ASSERT_EQ(smoothed[y * w + x], sum) << "level " << level << " x " << x << " y " << y;
-        }
-      }
       pixels += std::uint64_t{w} * h;
     }
     ASSERT_GT(features.count(), 0U);
@@ -444,9 +423,47 @@ TEST(FastOrb, PyramidSmoothingAndOrientationEqualTheirDefinitions) {
       const std::uint32_t angle = binary_angle_atan2(m01, m10);
       ASSERT_EQ(features.keypoints()[i].angle, static_cast<float>(angle) * (360.0F / 65536.0F))
           << "feature " << i;
+      // The smoothed patch and the descriptor: the 9x9 binomial at each point (vertical sum >> 8,
+      // then horizontal), the pattern rotated to the feature's bin, bit = p < q.
+      static constexpr std::int64_t kBinomial[9] = {1, 8, 28, 56, 70, 56, 28, 8, 1};
+      auto smoothed_at = [&](std::int64_t px, std::int64_t py) {
+        std::int64_t sum = 0;
+        for (std::int64_t column = 0; column < 9; ++column) {
+          std::int64_t vertical = 0;
+          for (std::int64_t row = 0; row < 9; ++row) {
+            vertical += kBinomial[row] * level[static_cast<std::ptrdiff_t>(py + row - 4) *
+                                                   static_cast<std::ptrdiff_t>(stride) +
+                                               static_cast<std::ptrdiff_t>(px + column - 4)];
+          }
+          sum += kBinomial[column] * (vertical >> 8);
+        }
+        return sum;
+      };
+      std::uint16_t patch[FastOrbExtractor::kPatchSide * FastOrbExtractor::kPatchSide];
+      ASSERT_TRUE(extractor.last_smoothed_patch(i, patch));
+      for (std::int64_t dy = -15; dy <= 15; ++dy) {
+        for (std::int64_t dx = -15; dx <= 15; ++dx) {
+          ASSERT_EQ(patch[(dy + 15) * 31 + dx + 15], smoothed_at(origin.x + dx, origin.y + dy))
+              << "feature " << i << " dx " << dx << " dy " << dy;
+        }
+      }
+      std::uint8_t expected[32] = {};
+      for (std::uint32_t k = 0; k < FastOrbExtractor::kDescriptorPairs; ++k) {
+        std::int32_t px = 0;
+        std::int32_t py = 0;
+        std::int32_t qx = 0;
+        std::int32_t qy = 0;
+        rotate_orb_point(origin.angle_bin, pattern[k].px, pattern[k].py, &px, &py);
+        rotate_orb_point(origin.angle_bin, pattern[k].qx, pattern[k].qy, &qx, &qy);
+        const bool bit = smoothed_at(std::int64_t{origin.x} + px, std::int64_t{origin.y} + py) <
+                         smoothed_at(std::int64_t{origin.x} + qx, std::int64_t{origin.y} + qy);
+        expected[k / 8] = static_cast<std::uint8_t>(expected[k / 8] | (bit ? 1U << (k % 8) : 0U));
+      }
+      ASSERT_EQ(std::memcmp(expected, features.descriptors()[i].words, sizeof(expected)), 0)
+          << "feature " << i;
     }
-    std::printf("%s: %llu pyramid pixels and %u orientations as defined\n", test.name,
-                static_cast<unsigned long long>(pixels), features.count());
+    std::printf("%s: %llu pyramid pixels, %u orientations, patches and descriptors as defined\n",
+                test.name, static_cast<unsigned long long>(pixels), features.count());
   }
 }
 

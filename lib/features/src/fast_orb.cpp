@@ -1,6 +1,7 @@
 #include "lcv/features/fast_orb.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <new>
 
@@ -577,46 +578,40 @@ void resize_vertical(const std::uint32_t* __restrict upper, const std::uint32_t*
   }
 }
 
-// The 9x9 binomial of a level: vertical [1 8 28 56 70 56 28 8 1] / 256 (truncated, <= 255), then
-// horizontal into the 16-bit sum (<= 65280), defined on [4, w - 4) x [4, h - 4). 16 lanes of 16
-// bits at a time (no lane can overflow); the scalar tails compute the same.
+// The 9x9 binomial [1 8 28 56 70 56 28 8 1]^2 of the (2 R + 1)^2 patch around centre (R =
+// kPatchRadius = 15; rows stride bytes apart): the vertical sum divided by 256 with truncation (<=
+// 255), then the horizontal sum (<= 65280), into patch[(dy + R) * kPatchStride + dx + R] for dx,
+// dy in [-R, R] (lane dx = R + 1 of each row is written too, unused). Reads rows -R - 4 .. R + 4
+// and columns -R - 4 .. R + 13 (three 16-column vertical blocks; the columns past R + 4 are not
+// used, and for a feature inside the detection border they lie within the image's next row). 16
+// lanes of 16 bits at a time: no lane can overflow.
+constexpr std::int32_t kPatchStride = 32;
+
 LCV_PIXEL_CLONES
-void smooth_rows(const std::uint8_t* pixels, std::size_t stride, std::uint32_t width,
-                 std::uint32_t height, std::uint16_t* __restrict vertical,
-                 std::uint16_t* __restrict out) noexcept {
-  for (std::uint32_t y = kSmoothRadius; y + kSmoothRadius < height; ++y) {
-    const std::uint8_t* const r = pixels + y * stride;
-    std::uint32_t x = 0;
-    for (; x + 16U <= width; x += 16U) {
-      const Words16 sum = widen16(r + x - 4 * stride) + widen16(r + x + 4 * stride) +
-                          8 * (widen16(r + x - 3 * stride) + widen16(r + x + 3 * stride)) +
-                          28 * (widen16(r + x - 2 * stride) + widen16(r + x + 2 * stride)) +
-                          56 * (widen16(r + x - stride) + widen16(r + x + stride)) +
-                          70 * widen16(r + x);
+void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
+                  std::uint16_t* __restrict patch) noexcept {
+  constexpr std::int32_t kRadius = FastOrbExtractor::kPatchRadius;
+  constexpr std::int32_t kFirst = kRadius + 4;  // vertical column 0 is dx = -(R + 4)
+  std::uint16_t vertical[48];
+  for (std::int32_t dy = -kRadius; dy <= kRadius; ++dy) {
+    const std::uint8_t* const row = centre + dy * stride - kFirst;
+    for (int block = 0; block < 3; ++block) {
+      const std::uint8_t* const r = row + 16 * block;
+      const Words16 sum = widen16(r - 4 * stride) + widen16(r + 4 * stride) +
+                          8 * (widen16(r - 3 * stride) + widen16(r + 3 * stride)) +
+                          28 * (widen16(r - 2 * stride) + widen16(r + 2 * stride)) +
+                          56 * (widen16(r - stride) + widen16(r + stride)) + 70 * widen16(r);
       const Words16 shifted = sum >> 8;
-      std::memcpy(vertical + x, &shifted, sizeof(shifted));
+      std::memcpy(vertical + 16 * block, &shifted, sizeof(shifted));
     }
-    for (; x < width; ++x) {
-      const std::uint32_t sum = r[x - 4 * stride] + r[x + 4 * stride] +
-                                8U * (r[x - 3 * stride] + r[x + 3 * stride]) +
-                                28U * (r[x - 2 * stride] + r[x + 2 * stride]) +
-                                56U * (r[x - stride] + r[x + stride]) + 70U * r[x];
-      vertical[x] = static_cast<std::uint16_t>(sum >> 8U);
-    }
-    std::uint16_t* const out_row = out + std::size_t{y} * width;
-    x = kSmoothRadius;
-    for (; x + kSmoothRadius + 16U <= width; x += 16U) {
-      const std::uint16_t* const v = vertical + x;
+    std::uint16_t* const out = patch + (dy + kRadius) * kPatchStride;
+    for (int half = 0; half < 2; ++half) {
+      // Output dx = -R + 16 half + lane: vertical column dx + R + 4.
+      const std::uint16_t* const v = vertical + 4 + 16 * half;
       const Words16 sum = load16w(v - 4) + load16w(v + 4) + 8 * (load16w(v - 3) + load16w(v + 3)) +
                           28 * (load16w(v - 2) + load16w(v + 2)) +
                           56 * (load16w(v - 1) + load16w(v + 1)) + 70 * load16w(v);
-      std::memcpy(out_row + x, &sum, sizeof(sum));
-    }
-    for (; x + kSmoothRadius < width; ++x) {
-      const std::uint16_t* const v = vertical + x;
-      const std::uint32_t sum = v[-4] + v[4] + 8U * (v[-3] + v[3]) + 28U * (v[-2] + v[2]) +
-                                56U * (v[-1] + v[1]) + 70U * v[0];
-      out_row[x] = static_cast<std::uint16_t>(sum);
+      std::memcpy(out + 16 * half, &sum, sizeof(sum));
     }
   }
 }
@@ -786,12 +781,10 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   const std::size_t level0 = std::size_t{max_width_} * max_height_;
   const std::size_t width = max_width_;
   pyramid_.reset(new (std::nothrow) std::uint8_t[std::max<std::size_t>(1, pixels - level0)]());
-  smoothed_.reset(new (std::nothrow) std::uint16_t[pixels]());
   row_work_.reset(new (std::nothrow) std::uint32_t[2U * width]());
   resize_weights_.reset(new (std::nothrow) std::uint32_t[2U * width]());
   resize_sources_.reset(new (std::nothrow) std::uint32_t[width / 8U + 1U]());
   resize_masks_.reset(new (std::nothrow) std::uint8_t[4U * width + 32U]());
-  smooth_row_.reset(new (std::nothrow) std::uint16_t[width]());
   resize_x_.reset(new (std::nothrow) std::uint32_t[width]());
   scores_.reset(new (std::nothrow) std::uint16_t[3U * width]());
   corner_columns_.reset(new (std::nothrow) std::uint16_t[3U * width]());
@@ -805,19 +798,18 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
   cell_counts_.reset(new (std::nothrow) std::uint32_t[cells_]());
   rotated_.reset(new (std::nothrow) OrbPatternPair[std::size_t{kAngleBins} * kDescriptorPairs]());
-  if (!pyramid_ || !smoothed_ || !row_work_ || !resize_weights_ || !resize_sources_ ||
-      !resize_masks_ || !smooth_row_ || !resize_x_ || !scores_ || !column_cell_ || !heaps_ ||
-      !heap_sizes_ || !candidates_ || !order_ || !taken_ || !selected_ || !bins_ || !cell_counts_ ||
-      !rotated_) {
+  if (!pyramid_ || !row_work_ || !resize_weights_ || !resize_sources_ || !resize_masks_ ||
+      !resize_x_ || !scores_ || !column_cell_ || !heaps_ || !heap_sizes_ || !candidates_ ||
+      !order_ || !taken_ || !selected_ || !bins_ || !cell_counts_ || !rotated_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
   }
-  storage_bytes_ = (pixels - level0) + pixels * 2U + 2U * width * 4U + 2U * width * 4U +
-                   (width / 8U + 1U) * 4U + (4U * width + 32U) + width * 2U + width * 4U +
-                   3U * width * 2U + 3U * width * 2U + width * 2U + candidate_capacity_ * 8U +
-                   std::size_t{levels_} * cells_ * 2U + candidate_capacity_ * sizeof(Candidate) +
-                   candidate_capacity_ * 5U + options.max_features * 5U + cells_ * 4U +
+  storage_bytes_ = (pixels - level0) + 2U * width * 4U + 2U * width * 4U + (width / 8U + 1U) * 4U +
+                   (4U * width + 32U) + width * 4U + 3U * width * 2U + 3U * width * 2U +
+                   width * 2U + candidate_capacity_ * 8U + std::size_t{levels_} * cells_ * 2U +
+                   candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 5U +
+                   options.max_features * 5U + cells_ * 4U +
                    std::size_t{kAngleBins} * kDescriptorPairs * sizeof(OrbPatternPair);
   // The pattern, and its rotations by k * 12 degrees (Q14, rounded to the nearest pixel).
   orb_pattern(options.patch_size, rotated_.get());
@@ -833,6 +825,17 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
       rotated_[bin * kDescriptorPairs + i] =
           OrbPatternPair{static_cast<std::int8_t>(px), static_cast<std::int8_t>(py),
                          static_cast<std::int8_t>(qx), static_cast<std::int8_t>(qy)};
+    }
+  }
+  // Every rotated point must lie in the smoothed patch (it does: the pattern lies in the disc of
+  // radius 15, which rotation keeps, and rounding a coordinate of at most 15 in magnitude keeps
+  // it).
+  for (std::size_t i = 0; i < std::size_t{kAngleBins} * kDescriptorPairs; ++i) {
+    const OrbPatternPair& pair = rotated_[i];
+    if (std::max({std::abs(pair.px), std::abs(pair.py), std::abs(pair.qx), std::abs(pair.qy)}) >
+        kPatchRadius) {
+      return Status::error(StatusCode::kInternal,
+                           "FastOrbExtractor: rotated pattern point %zu leaves the 31x31 patch", i);
     }
   }
   // Disc of the intensity centroid: |dx| <= half_width[|dy|], dx^2 + dy^2 <= R^2 + R.
@@ -872,15 +875,23 @@ bool FastOrbExtractor::last_feature_origin(std::uint32_t index,
   return true;
 }
 
-const std::uint16_t* FastOrbExtractor::last_smoothed_level(std::uint32_t level,
-                                                           std::uint32_t* width,
-                                                           std::uint32_t* height) const noexcept {
-  if (level >= last_levels_ || width == nullptr || height == nullptr) {
-    return nullptr;
+bool FastOrbExtractor::last_smoothed_patch(std::uint32_t index,
+                                           std::uint16_t* patch) const noexcept {
+  if (patch == nullptr || index >= last_count_) {
+    return false;
   }
-  *width = geometry_[level].width;
-  *height = geometry_[level].height;
-  return geometry_[level].smoothed;
+  const Candidate& candidate = candidates_[selected_[index]];
+  const LevelGeometry& geometry = geometry_[candidate.level];
+  const auto x = static_cast<std::ptrdiff_t>(candidate.key & 0xFFFFFU);
+  const auto y = static_cast<std::ptrdiff_t>((candidate.key >> 20U) & 0xFFFFFU);
+  const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
+  std::uint16_t work[kPatchSide * kPatchStride];
+  smooth_patch(geometry.pixels + y * stride + x, stride, work);
+  for (std::uint32_t row = 0; row < kPatchSide; ++row) {
+    std::memcpy(patch + row * kPatchSide, work + row * kPatchStride,
+                kPatchSide * sizeof(std::uint16_t));
+  }
+  return true;
 }
 
 const std::uint8_t* FastOrbExtractor::last_level(std::uint32_t level, std::uint32_t* width,
@@ -902,7 +913,7 @@ FastOrbWork FastOrbExtractor::work_bound(std::uint32_t width, std::uint32_t heig
     const std::uint32_t w = level_size(width, level_scale_[l]);
     const std::uint32_t h = level_size(height, level_scale_[l]);
     if (w >= 2U * border_ + 1U && h >= 2U * border_ + 1U) {
-      bound.pyramid_pixels += std::uint64_t{w} * h;  // smoothed (and resized, below level 0)
+      bound.pyramid_pixels += std::uint64_t{w} * h;  // resized below level 0
       bound.pixels_tested += std::uint64_t{w - 2U * border_} * (h - 2U * border_);
     }
     largest_capacity = std::max(largest_capacity, cell_capacity_[l]);
@@ -987,17 +998,6 @@ void FastOrbExtractor::build_level(std::uint32_t level, const std::uint8_t* sour
   }
   geometry.pixels = out;
   geometry.stride = width;
-}
-
-void FastOrbExtractor::smooth_level(std::uint32_t level) noexcept {
-  LevelGeometry& geometry = geometry_[level];
-  const std::uint32_t width = geometry.width;
-  const std::uint32_t height = geometry.height;
-  std::uint16_t* const out = smoothed_.get() + level_offset_[level];
-  // The 9x9 binomial (sigma = sqrt 2), defined on [4, w - 4) x [4, h - 4) (smooth_rows).
-  smooth_rows(geometry.pixels, geometry.stride, width, height, smooth_row_.get(), out);
-  geometry.smoothed = out;
-  work_.pyramid_pixels += std::uint64_t{width} * height;
 }
 
 void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
@@ -1261,15 +1261,18 @@ std::uint32_t FastOrbExtractor::describe(const Candidate& candidate, Keypoint* k
   const std::uint32_t angle = orientation(candidate);
   const std::uint32_t bin = ((angle * kAngleBins + 0x8000U) >> 16U) % kAngleBins;
   const OrbPatternPair* const pattern = rotated_.get() + std::size_t{bin} * kDescriptorPairs;
-  const auto smooth_stride = static_cast<std::ptrdiff_t>(geometry.width);
-  const std::uint16_t* const smooth = geometry.smoothed + y * smooth_stride + x;
+  // The binary tests read the feature's smoothed patch (every pattern point lies within it).
+  const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
+  std::uint16_t patch[kPatchSide * kPatchStride];
+  smooth_patch(geometry.pixels + y * stride + x, stride, patch);
+  const std::uint16_t* const smooth = patch + kPatchRadius * kPatchStride + kPatchRadius;
   std::uint8_t bytes[Descriptor256::kBytes];
   for (std::uint32_t j = 0; j < Descriptor256::kBytes; ++j) {
     std::uint32_t value = 0;
     for (std::uint32_t bit = 0; bit < 8; ++bit) {
       const OrbPatternPair& pair = pattern[8U * j + bit];
-      const std::uint16_t p = smooth[pair.py * smooth_stride + pair.px];
-      const std::uint16_t q = smooth[pair.qy * smooth_stride + pair.qx];
+      const std::uint16_t p = smooth[pair.py * kPatchStride + pair.px];
+      const std::uint16_t q = smooth[pair.qy * kPatchStride + pair.qx];
       value |= static_cast<std::uint32_t>(p < q) << bit;
     }
     bytes[j] = static_cast<std::uint8_t>(value);
@@ -1324,7 +1327,7 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
   candidate_count_ = 0;
   last_count_ = 0;
   last_levels_ = 0;
-  geometry_[0] = LevelGeometry{width, height, stride, pixels, nullptr, true};
+  geometry_[0] = LevelGeometry{width, height, stride, pixels, true};
   std::uint32_t usable_levels = 1;
   for (std::uint32_t l = 1; l < levels_; ++l) {
     LevelGeometry& geometry = geometry_[l];
@@ -1344,7 +1347,7 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
                 heap_sizes_.get() + std::size_t{l + 1U} * cells_, std::uint16_t{0});
       continue;
     }
-    smooth_level(l);
+    work_.pyramid_pixels += std::uint64_t{geometry_[l].width} * geometry_[l].height;
     detect_level(l);
     score_level(l);
   }

@@ -43,40 +43,43 @@
 //      angle (2^16 = one turn); Keypoint::angle = angle * 360 / 2^16 (exact).
 //   7. Descriptor: 256 intensity comparisons on the level smoothed by the separable 9x9 binomial
 //      kernel [1 8 28 56 70 56 28 8 1]^2 (sigma = sqrt 2; integer: the vertical pass divided by
-//      256 with truncation, the horizontal one kept as a 16-bit sum), with the
-//      pattern rotated to the nearest of kAngleBins = 30 bins of 12 degrees (tables rotated at
-//      init() with Q14 cos/sin constants, no libm: rotate_orb_point()). The pattern is lcv's own,
-//      learned (rBRIEF, ORB section 4.3) by lcv's tool lcv_learn_orb_pattern on oriented patches
-//      of this extractor's own features on EuRoC and rendered campus frames, and committed as a
-//      table (src/orb_pattern_table.cpp, whose header says how to regenerate it; docs/vision.md):
-//      256 pairs of points inside the disc of radius 15, no repeated pair, greedily chosen for a
-//      mean near 1/2 and a low correlation with each other. Bit i of byte j is comparison 8 j + i
-//      (OpenCV's byte order).
+//      256 with truncation, the horizontal one kept as a 16-bit sum), computed on the feature's
+//      31x31 patch only (every pattern point lies in it; 500 patches are about 2.4x fewer pixels
+//      than the whole pyramid, and stay in L1; until 2026-12-18 every level was smoothed whole,
+//      with the same values), with the pattern rotated to the nearest of kAngleBins = 30 bins of 12
+//      degrees (tables rotated at init() with Q14 cos/sin constants, no libm: rotate_orb_point()).
+//      The pattern is lcv's own, learned (rBRIEF, ORB section 4.3) by lcv's tool
+//      lcv_learn_orb_pattern on oriented patches of this extractor's own features on EuRoC and
+//      rendered campus frames, and committed as a table (src/orb_pattern_table.cpp, whose header
+//      says how to regenerate it; docs/vision.md): 256 pairs of points inside the disc of radius
+//      15, no repeated pair, greedily chosen for a mean near 1/2 and a low correlation with each
+//      other. Bit i of byte j is comparison 8 j + i (OpenCV's byte order).
 //   8. Output by decreasing response (ties by level, row, column). Keypoint::x, y are level-0 pixel
 //      coordinates ((x_l + 1/2) * W / w_l - 1/2), octave = l, response = R * 2^-20.
 //   Everything on the decision path is integer (or IEEE float/double multiply, divide and
 //   conversion, exactly specified): the same image gives the same features bit for bit on x86-64
-//   and aarch64. The pixel kernels (resize, smoothing, compass test, full test, suppression,
-//   moments) use GCC vector extensions on integer lanes only, and on x86-64 are built twice, for
-//   AVX2 and for the SSE2 baseline (chosen at load time, GNU ifunc; not under the sanitizers):
-//   every build computes the same bits, which the golden digests check on each target.
+//   and aarch64. The pixel kernels (resize, patch smoothing, compass test, full test,
+//   suppression, moments) use GCC vector extensions on integer lanes only, and on x86-64 are built
+//   twice, for AVX2 and for the SSE2 baseline (chosen at load time, GNU ifunc; not under the
+//   sanitizers): every build computes the same bits, which the golden digests check on each target.
 //
 // Contract
-// - init(options) allocates everything (pyramid and smoothed levels for max_image_width x
+// - init(options) allocates everything (pyramid levels 1.. for max_image_width x
 //   max_image_height, heaps, candidates, rotated patterns, one angle-bin byte per feature):
-//   storage_bytes() reports it, about 3 * W * H * (1 + s^-2 + s^-4 + ...) bytes, 3.5 MB for
-//   752x480 with 8 levels of 1.2.
-// - last_feature_origin(), last_level() and last_smoothed_level() read what the last extract() left
-// (O(1), no
-//   allocation); the smoothed levels stay valid until the next extract() or init().
+//   storage_bytes() reports it, about W * H * (s^-2 + s^-4 + ...) bytes plus the heaps and
+//   candidates, 0.9 MB for 752x480 with 8 levels of 1.2.
+// - last_feature_origin(), last_level() and last_smoothed_patch() read what the last extract()
+//   left (no allocation); the levels stay valid until the next extract() or init() (level 0 is
+//   the caller's image, as long as the caller keeps it).
 // - extract() allocates nothing, throws nothing (noexcept), and its work is bounded by constants
 //   of the configuration and the image size, not by its texture (work_bound(), FastOrbWork):
 //     pixels tested <= sum_l (w_l - 2 b)(h_l - 2 b)            (every detection pixel, always)
 //     full FAST tests, corners offered to a heap <= pixels tested (worst case: each pixel)
 //     heap steps <= corners * (1 + log2(cell capacity))
 //     Harris evaluations <= candidate_capacity() (the sum of the heap capacities)
-//     descriptors <= max_features (one moment disc of ~709 pixels + 512 samples each)
-//   plus the resize and smoothing of every level (a fixed cost per pixel).
+//     descriptors <= max_features (one moment disc of ~709 pixels, the 9x9 binomial of a 31x31
+//                    patch and 512 samples each)
+//   plus the resize of every level (a fixed cost per pixel).
 // - Preconditions: CV_8UC1 image with width <= max_image_width, height <= max_image_height and
 //   at least 2 * border + 1 pixels per side; feature set capacity >= max_features. Otherwise
 //   extract() returns an error and leaves the set empty. Levels smaller than 2 * border + 1 are
@@ -103,7 +106,7 @@ struct FastOrbWork {
   std::uint64_t heap_steps = 0;      ///< heap insertions, replacements and sift steps
   std::uint64_t harris = 0;          ///< Harris responses computed (the candidates)
   std::uint64_t descriptors = 0;     ///< orientations + descriptors computed
-  std::uint64_t pyramid_pixels = 0;  ///< pixels smoothed (every level; levels >= 1 resized too)
+  std::uint64_t pyramid_pixels = 0;  ///< pixels of the levels built (levels >= 1 resized)
 };
 
 /// One point pair of the binary test pattern: bit = smoothed(p) < smoothed(q).
@@ -145,6 +148,7 @@ class FastOrbExtractor {
   static constexpr std::uint32_t kDescriptorPairs = 256;
   static constexpr std::uint32_t kAngleBins = 30;   ///< 12 degrees each
   static constexpr std::int32_t kPatchRadius = 15;  ///< orientation disc and pattern disc
+  static constexpr std::uint32_t kPatchSide = 2 * kPatchRadius + 1;  ///< last_smoothed_patch()
   /// Smallest border: pattern disc (15) + rounding of the rotation (1) + smoothing (4) + 1.
   static constexpr std::uint32_t kMinimumBorder = 21;
   static constexpr std::uint32_t kMaxLevels = 16;
@@ -188,11 +192,13 @@ class FastOrbExtractor {
   /// false if index >= the last call's feature count.
   [[nodiscard]] bool last_feature_origin(std::uint32_t index,
                                          FastOrbFeatureOrigin* origin) const noexcept;
-  /// The smoothed level `level` of the last extract() call, the image the binary tests read (9x9
-  /// binomial sums, row stride = width, defined on [4, width - 4) x [4, height - 4)); nullptr if
-  /// the last call did not build that level.
-  [[nodiscard]] const std::uint16_t* last_smoothed_level(std::uint32_t level, std::uint32_t* width,
-                                                         std::uint32_t* height) const noexcept;
+  /// The smoothed patch the binary tests of output feature `index` of the last extract() call
+  /// read: patch[(dy + 15) * kPatchSide + dx + 15], dx, dy in [-15, 15], is the 9x9 binomial at
+  /// (x + dx, y + dy) of the feature's level (the vertical sum >> 8, then the horizontal sum;
+  /// last_feature_origin() gives x, y and the level). Recomputed from the pyramid, which must still
+  /// hold the last call's levels (level 0 is the caller's image). False if index is not one of
+  /// the last call's features or patch is null. No allocation.
+  [[nodiscard]] bool last_smoothed_patch(std::uint32_t index, std::uint16_t* patch) const noexcept;
   /// The pyramid level `level` of the last extract() call (level 0: the caller's image, which must
   /// still be alive), with its row stride in bytes; nullptr if the last call did not build it.
   [[nodiscard]] const std::uint8_t* last_level(std::uint32_t level, std::uint32_t* width,
@@ -213,13 +219,11 @@ class FastOrbExtractor {
     std::uint32_t height = 0;
     std::size_t stride = 0;
     const std::uint8_t* pixels = nullptr;
-    const std::uint16_t* smoothed = nullptr;
     bool usable = false;
   };
 
   void build_level(std::uint32_t level, const std::uint8_t* source, std::uint32_t source_width,
                    std::uint32_t source_height, std::size_t source_stride) noexcept;
-  void smooth_level(std::uint32_t level) noexcept;
   void detect_level(std::uint32_t level) noexcept;
   void score_level(std::uint32_t level) noexcept;
   [[nodiscard]] std::uint32_t select_features() noexcept;
@@ -243,9 +247,7 @@ class FastOrbExtractor {
   std::uint32_t candidate_capacity_ = 0;
 
   std::unique_ptr<std::uint8_t[]> pyramid_;          // levels 1..L-1
-  std::unique_ptr<std::uint16_t[]> smoothed_;        // levels 0..L-1, binomial 9x9 sums
   std::unique_ptr<std::uint32_t[]> row_work_;        // resize: horizontal blends of two rows
-  std::unique_ptr<std::uint16_t[]> smooth_row_;      // smoothing: vertical sums of one row
   std::unique_ptr<std::uint32_t[]> resize_x_;        // resize: source column (16.16 start)
   std::unique_ptr<std::uint32_t[]> resize_weights_;  // resize: 2048 - wx, then wx, per column
   std::unique_ptr<std::uint32_t[]> resize_sources_;  // resize: first source column of 8 columns
@@ -267,7 +269,7 @@ class FastOrbExtractor {
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;
   std::uint32_t last_count_ = 0;   // features of the last call
-  std::uint32_t last_levels_ = 0;  // levels the last call smoothed
+  std::uint32_t last_levels_ = 0;  // levels the last call built
   std::size_t storage_bytes_ = 0;
   FastOrbWork work_;
 };
