@@ -303,7 +303,9 @@ ReferenceFast reference_fast(const cv::Mat& image, int border, int threshold) {
 TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
   // Noise puts a compass survivor in nearly every block and suppresses every row 16 columns at a
   // time; the synthetic scene has few per block and sparse rows (the scalar suppression); the row
-  // tails (less than 16 pixels) take the scalar full test. Both must give FAST-9 by its definition.
+  // tails take a 16-pixel window overlapping the pixels already tested; a detection row narrower
+  // than 16 pixels (75 - 2 * 31 = 13) is tested one pixel at a time. All must give FAST-9 by its
+  // definition.
   OrbOptions options = own_options(640, 480);
   options.pyramid_levels = 1;
   FastOrbExtractor extractor;
@@ -311,7 +313,8 @@ TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
   FeatureSet features;
   ASSERT_TRUE(features.init(500).ok());
   const int border = static_cast<int>(std::max(options.edge_threshold, 21U));
-  for (const cv::Mat& image : {noise_image(640, 480), synthetic_scene(640, 480, 3)}) {
+  for (const cv::Mat& image :
+       {noise_image(640, 480), synthetic_scene(640, 480, 3), noise_image(75, 70)}) {
     ASSERT_TRUE(extractor.extract(image, &features).ok());
     const ReferenceFast reference =
         reference_fast(image, border, static_cast<int>(options.fast_threshold));

@@ -423,7 +423,8 @@ std::uint16_t full_test_one(const std::uint8_t* centre, const std::ptrdiff_t* ci
 // FAST on the pixels [begin, end) of row p (stride in bytes, circle offsets from the centre):
 // the compass test, then the full test of every 32-pixel block with a compass survivor, 32 lanes
 // at once (a pixel that failed the compass test has no arc of 9: its lane scores 0, as the scalar
-// path, which does not test it at all, leaves it); the row's tail 16 at once, then one at a time.
+// path, which does not test it at all, leaves it); the row's tail 16 at once, then the last 16
+// pixels overlapping those (one at a time in a row narrower than 16).
 // Writes the score of every corner to scores[x] (and 0 to the other lanes of a tested block; the
 // rest of the row is left as it is, which the caller keeps 0), appends the corner columns in
 // increasing order, adds the compass survivors to *full_tests, and returns the corner count.
@@ -468,6 +469,34 @@ std::uint32_t detect_row(const std::uint8_t* p, std::ptrdiff_t stride, const std
           static_cast<std::uint16_t>(x + static_cast<std::uint32_t>(__builtin_ctz(nonzero)));
       nonzero &= nonzero - 1U;
     }
+  }
+  if (x < end && end - begin >= 16U) {
+    // The last 16 pixels of the row, overlapping the ones already tested: their lanes are masked
+    // out of the survivors and the corners (the scores written again are the same values).
+    const std::uint32_t window = end - 16U;
+    const std::uint32_t done = x - window;  // lanes [0, done) were tested
+    const Bytes16 flags = compass_lanes<Bytes16>(p + window, stride, threshold);
+    std::uint64_t halves[2];
+    std::memcpy(halves, &flags, sizeof(halves));
+    // Clear the bytes of the lanes already tested (done < 16).
+    if (done >= 8U) {
+      halves[0] = 0;
+      halves[1] &= ~std::uint64_t{0} << (8U * (done - 8U));
+    } else {
+      halves[0] &= ~std::uint64_t{0} << (8U * done);
+    }
+    if ((halves[0] | halves[1]) != 0) {
+      tests += static_cast<std::uint64_t>(
+          (__builtin_popcountll(halves[0]) + __builtin_popcountll(halves[1])) / 8);
+      std::uint32_t nonzero =
+          full_test16(p + window, circle, threshold, scores + window) & (0xFFFFU << done);
+      while (nonzero != 0) {
+        corners[found++] =
+            static_cast<std::uint16_t>(window + static_cast<std::uint32_t>(__builtin_ctz(nonzero)));
+        nonzero &= nonzero - 1U;
+      }
+    }
+    x = end;
   }
   const std::ptrdiff_t down = 3 * stride;
   const int t = threshold;
