@@ -112,6 +112,18 @@ LCV_KERNEL_INLINE void saturated_bounds(Bytes c, Bytes threshold, Bytes* high,
   *low &= ~reinterpret_cast<Bytes>(*low > c);
 }
 
+// Lane masks of v <= bound and v >= bound (unsigned bytes): a min or max and a comparison, where
+// v > bound itself takes x86 three instructions (no unsigned byte compare); the callers use the
+// complements.
+template <typename Bytes>
+LCV_KERNEL_INLINE Bytes at_most(Bytes v, Bytes bound) noexcept {
+  return reinterpret_cast<Bytes>((v < bound ? v : bound) == v);
+}
+template <typename Bytes>
+LCV_KERNEL_INLINE Bytes at_least(Bytes v, Bytes bound) noexcept {
+  return reinterpret_cast<Bytes>((v > bound ? v : bound) == v);
+}
+
 // The FAST compass test of the pixels centre[0..n) (n lanes of Bytes; rows stride bytes apart):
 // lane k = 0xFF iff pixel 0 or 8 and pixel 4 or 12 of its circle (below, right, above, left at
 // distance 3) are all brighter than c + t or all darker than c - t, else 0 (an arc of 9 holds one
@@ -133,9 +145,12 @@ LCV_KERNEL_INLINE Bytes compass_lanes(const std::uint8_t* centre, std::ptrdiff_t
   Bytes high;
   Bytes low;
   saturated_bounds(c, Bytes{} + threshold, &high, &low);
-  const auto bright = ((v0 > high) | (v8 > high)) & ((v4 > high) | (v12 > high));
-  const auto dark = ((v0 < low) | (v8 < low)) & ((v4 < low) | (v12 < low));
-  return reinterpret_cast<Bytes>(bright | dark);
+  // Not bright: pixels 0 and 8, or 4 and 12, are all <= c + t (not dark likewise).
+  const Bytes not_bright =
+      (at_most(v0, high) & at_most(v8, high)) | (at_most(v4, high) & at_most(v12, high));
+  const Bytes not_dark =
+      (at_least(v0, low) & at_least(v8, low)) | (at_least(v4, low) & at_least(v12, low));
+  return ~(not_bright & not_dark);
 }
 
 // Bytes of 0xFF or 0 to 8 bits: keep bit k of byte k, and the multiplication adds the 8 bytes
@@ -158,13 +173,17 @@ LCV_KERNEL_INLINE std::uint32_t full_test16(const std::uint8_t* centre,
   Bytes16 high;
   Bytes16 low;
   saturated_bounds(load16(centre), Bytes16{} + threshold, &high, &low);
-  Bytes16 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8
+  Bytes16 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8 (complemented first)
   Bytes16 dark_bits[2] = {};
   for (int i = 0; i < 16; ++i) {
     const Bytes16 v = load16(centre + circle[i]);
     const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
-    bright_bits[i / 8] |= reinterpret_cast<Bytes16>(v > high) & bit;
-    dark_bits[i / 8] |= reinterpret_cast<Bytes16>(v < low) & bit;
+    bright_bits[i / 8] |= at_most(v, high) & bit;
+    dark_bits[i / 8] |= at_least(v, low) & bit;
+  }
+  for (int k = 0; k < 2; ++k) {
+    bright_bits[k] = ~bright_bits[k];
+    dark_bits[k] = ~dark_bits[k];
   }
   const Words8 zero = {};
   const Words8 bright_arc_low = reinterpret_cast<Words8>(
@@ -352,8 +371,12 @@ LCV_KERNEL_INLINE std::uint32_t full_test32(const std::uint8_t* centre,
     Bytes32 v;
     std::memcpy(&v, centre + circle[i], sizeof(v));
     const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
-    bright_bits[i / 8] |= reinterpret_cast<Bytes32>(v > high) & bit;
-    dark_bits[i / 8] |= reinterpret_cast<Bytes32>(v < low) & bit;
+    bright_bits[i / 8] |= at_most(v, high) & bit;  // complemented below
+    dark_bits[i / 8] |= at_least(v, low) & bit;
+  }
+  for (int k = 0; k < 2; ++k) {
+    bright_bits[k] = ~bright_bits[k];
+    dark_bits[k] = ~dark_bits[k];
   }
   const Words16 zero = {};
   const Words16 bright_arc_low =
@@ -621,7 +644,10 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
                   std::uint16_t* __restrict patch) noexcept {
   constexpr std::int32_t kRadius = FastOrbExtractor::kPatchRadius;
   constexpr std::int32_t kFirst = kRadius + 4;  // vertical column 0 is dx = -(R + 4)
-  std::uint16_t vertical[48];
+  // All vertical sums first, then the horizontal ones: a load of the second pass never waits for a
+  // store it overlaps only in part (store-to-load forwarding).
+  constexpr std::int32_t kColumns = 48;
+  std::uint16_t vertical[(2 * kRadius + 1) * kColumns];
   for (std::int32_t dy = -kRadius; dy <= kRadius; ++dy) {
     const std::uint8_t* const row = centre + dy * stride - kFirst;
     for (int block = 0; block < 3; ++block) {
@@ -631,18 +657,60 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
                           28 * (widen16(r - 2 * stride) + widen16(r + 2 * stride)) +
                           56 * (widen16(r - stride) + widen16(r + stride)) + 70 * widen16(r);
       const Words16 shifted = sum >> 8;
-      std::memcpy(vertical + 16 * block, &shifted, sizeof(shifted));
+      std::memcpy(vertical + (dy + kRadius) * kColumns + 16 * block, &shifted, sizeof(shifted));
     }
-    std::uint16_t* const out = patch + (dy + kRadius) * kPatchStride;
+  }
+  for (std::int32_t row = 0; row < 2 * kRadius + 1; ++row) {
+    std::uint16_t* const out = patch + row * kPatchStride;
     for (int half = 0; half < 2; ++half) {
       // Output dx = -R + 16 half + lane: vertical column dx + R + 4.
-      const std::uint16_t* const v = vertical + 4 + 16 * half;
+      const std::uint16_t* const v = vertical + row * kColumns + 4 + 16 * half;
       const Words16 sum = load16w(v - 4) + load16w(v + 4) + 8 * (load16w(v - 3) + load16w(v + 3)) +
                           28 * (load16w(v - 2) + load16w(v + 2)) +
                           56 * (load16w(v - 1) + load16w(v + 1)) + 70 * load16w(v);
       std::memcpy(out + 16 * half, &sum, sizeof(sum));
     }
   }
+}
+
+// The Harris sums of the 7x7 window around centre (rows stride bytes apart) from central
+// differences: a = sum ix^2, b = sum iy^2, c = sum ix iy with ix = I(x + 1) - I(x - 1), iy =
+// I(y + 1) - I(y - 1). One row of 8 lanes (dx = -3..4, lane dx = 4 masked) at a time, in 32-bit
+// lanes (each sum is at most 49 * 255^2 < 2^22): exact.
+using Ints8 = std::int32_t __attribute__((vector_size(32)));
+using Bytes8 = std::uint8_t __attribute__((vector_size(8)));
+
+LCV_KERNEL_INLINE Ints8 widen8i(const std::uint8_t* p) noexcept {
+  Bytes8 v;
+  std::memcpy(&v, p, sizeof(v));
+  return __builtin_convertvector(v, Ints8);
+}
+
+LCV_PIXEL_CLONES
+void harris_sums(const std::uint8_t* centre, std::ptrdiff_t stride, std::int32_t* a,
+                 std::int32_t* b, std::int32_t* c) noexcept {
+  static_assert(kHarrisRadius == 3, "8 lanes hold the window's 7 columns");
+  const Ints8 window = {-1, -1, -1, -1, -1, -1, -1, 0};  // dx = -3..3
+  Ints8 xx = {};
+  Ints8 yy = {};
+  Ints8 xy = {};
+  for (int dy = -kHarrisRadius; dy <= kHarrisRadius; ++dy) {
+    const std::uint8_t* const r = centre + dy * stride - kHarrisRadius;
+    const Ints8 ix = (widen8i(r + 1) - widen8i(r - 1)) & window;
+    const Ints8 iy = (widen8i(r + stride) - widen8i(r - stride)) & window;
+    xx += ix * ix;
+    yy += iy * iy;
+    xy += ix * iy;
+  }
+  std::int32_t sums[3] = {0, 0, 0};
+  for (int lane = 0; lane < 8; ++lane) {
+    sums[0] += xx[lane];
+    sums[1] += yy[lane];
+    sums[2] += xy[lane];
+  }
+  *a = sums[0];
+  *b = sums[1];
+  *c = sums[2];
 }
 
 // The intensity-centroid moments m10 = sum dx I and m01 = sum dy I over the disc |dy| <= 15,
@@ -690,10 +758,13 @@ std::uint32_t binary_angle_atan2(std::int64_t y, std::int64_t x) noexcept {
     y = -y;
     base = 0x80000000U;
   }
-  // Scale up for precision (inputs are moments, well below 2^40): at most 40 doublings.
-  while (std::max(x, y < 0 ? -y : y) < (std::int64_t{1} << 40)) {
-    x *= 2;
-    y *= 2;
+  // Scale up for precision (inputs are moments, well below 2^40): the fewest doublings that bring
+  // max(x, |y|) to at least 2^40 (the bit length L of the maximum needs 41 - L of them).
+  const auto largest = static_cast<std::uint64_t>(std::max(x, y < 0 ? -y : y));
+  const int length = 64 - __builtin_clzll(largest);
+  if (length < 41) {
+    x *= std::int64_t{1} << (41 - length);
+    y *= std::int64_t{1} << (41 - length);
   }
   std::int64_t angle = 0;
   for (int i = 0; i < 24 && y != 0; ++i) {
@@ -827,9 +898,12 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
   cell_counts_.reset(new (std::nothrow) std::uint32_t[cells_]());
   rotated_.reset(new (std::nothrow) OrbPatternPair[std::size_t{kAngleBins} * kDescriptorPairs]());
+  pattern_offsets_.reset(new (std::nothrow)
+                             std::uint16_t[std::size_t{kAngleBins} * kDescriptorPairs * 2U]());
   if (!pyramid_ || !row_work_ || !resize_weights_ || !resize_sources_ || !resize_masks_ ||
       !resize_x_ || !scores_ || !column_cell_ || !heaps_ || !heap_sizes_ || !candidates_ ||
-      !order_ || !taken_ || !selected_ || !bins_ || !cell_counts_ || !rotated_) {
+      !order_ || !taken_ || !selected_ || !bins_ || !cell_counts_ || !rotated_ ||
+      !pattern_offsets_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
@@ -839,7 +913,7 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
                    width * 2U + candidate_capacity_ * 8U + std::size_t{levels_} * cells_ * 2U +
                    candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 5U +
                    options.max_features * 5U + cells_ * 4U +
-                   std::size_t{kAngleBins} * kDescriptorPairs * sizeof(OrbPatternPair);
+                   std::size_t{kAngleBins} * kDescriptorPairs * (sizeof(OrbPatternPair) + 4U);
   // The pattern, and its rotations by k * 12 degrees (Q14, rounded to the nearest pixel).
   orb_pattern(options.patch_size, rotated_.get());
   for (std::uint32_t bin = 1; bin < kAngleBins; ++bin) {
@@ -866,6 +940,11 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
       return Status::error(StatusCode::kInternal,
                            "FastOrbExtractor: rotated pattern point %zu leaves the 31x31 patch", i);
     }
+    // Offsets of p and q in the smoothed patch (smooth_patch's layout).
+    pattern_offsets_[2U * i] = static_cast<std::uint16_t>((pair.py + kPatchRadius) * kPatchStride +
+                                                          pair.px + kPatchRadius);
+    pattern_offsets_[2U * i + 1U] = static_cast<std::uint16_t>(
+        (pair.qy + kPatchRadius) * kPatchStride + pair.qx + kPatchRadius);
   }
   // Disc of the intensity centroid: |dx| <= half_width[|dy|], dx^2 + dy^2 <= R^2 + R.
   for (std::int32_t dy = 0; dy <= kPatchRadius; ++dy) {
@@ -1190,16 +1269,7 @@ void FastOrbExtractor::score_level(std::uint32_t level) noexcept {
       std::int32_t a = 0;
       std::int32_t b = 0;
       std::int32_t c = 0;
-      for (int dy = -kHarrisRadius; dy <= kHarrisRadius; ++dy) {
-        const std::uint8_t* const r = geometry.pixels + (y + dy) * stride + x;
-        for (int dx = -kHarrisRadius; dx <= kHarrisRadius; ++dx) {
-          const int ix = r[dx + 1] - r[dx - 1];
-          const int iy = r[dx + stride] - r[dx - stride];
-          a += ix * ix;
-          b += iy * iy;
-          c += ix * iy;
-        }
-      }
+      harris_sums(geometry.pixels + y * stride + x, stride, &a, &b, &c);
       const std::int64_t sum = std::int64_t{a} + b;
       const std::int64_t harris =
           25 * (std::int64_t{a} * b - std::int64_t{c} * c) - sum * sum;  // k = 1/25
@@ -1289,20 +1359,18 @@ std::uint32_t FastOrbExtractor::describe(const Candidate& candidate, Keypoint* k
   const auto y = static_cast<std::int32_t>((candidate.key >> 20U) & 0xFFFFFU);
   const std::uint32_t angle = orientation(candidate);
   const std::uint32_t bin = ((angle * kAngleBins + 0x8000U) >> 16U) % kAngleBins;
-  const OrbPatternPair* const pattern = rotated_.get() + std::size_t{bin} * kDescriptorPairs;
+  const std::uint16_t* const offsets =
+      pattern_offsets_.get() + std::size_t{bin} * kDescriptorPairs * 2U;
   // The binary tests read the feature's smoothed patch (every pattern point lies within it).
   const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
   std::uint16_t patch[kPatchSide * kPatchStride];
   smooth_patch(geometry.pixels + y * stride + x, stride, patch);
-  const std::uint16_t* const smooth = patch + kPatchRadius * kPatchStride + kPatchRadius;
   std::uint8_t bytes[Descriptor256::kBytes];
   for (std::uint32_t j = 0; j < Descriptor256::kBytes; ++j) {
     std::uint32_t value = 0;
     for (std::uint32_t bit = 0; bit < 8; ++bit) {
-      const OrbPatternPair& pair = pattern[8U * j + bit];
-      const std::uint16_t p = smooth[pair.py * kPatchStride + pair.px];
-      const std::uint16_t q = smooth[pair.qy * kPatchStride + pair.qx];
-      value |= static_cast<std::uint32_t>(p < q) << bit;
+      const std::uint16_t* const pair = offsets + 2U * (8U * j + bit);
+      value |= static_cast<std::uint32_t>(patch[pair[0]] < patch[pair[1]]) << bit;
     }
     bytes[j] = static_cast<std::uint8_t>(value);
   }

@@ -264,6 +264,7 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint8_t[]> bins_;       // angle bin of each output feature
   std::unique_ptr<std::uint32_t[]> cell_counts_;
   std::unique_ptr<OrbPatternPair[]> rotated_;            // kAngleBins x kDescriptorPairs
+  std::unique_ptr<std::uint16_t[]> pattern_offsets_;     // p, q offsets in the smoothed patch
   std::uint16_t disc_masks_[kPatchRadius + 1][32] = {};  // disc lanes of dx = -15..16 per |dy|
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
