@@ -675,32 +675,39 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
 
 // The Harris sums of the 7x7 window around centre (rows stride bytes apart) from central
 // differences: a = sum ix^2, b = sum iy^2, c = sum ix iy with ix = I(x + 1) - I(x - 1), iy =
-// I(y + 1) - I(y - 1). One row of 8 lanes (dx = -3..4, lane dx = 4 masked) at a time, in 32-bit
-// lanes (each sum is at most 49 * 255^2 < 2^22): exact.
+// I(y + 1) - I(y - 1). One row at a time: the differences in 16-bit lanes (dx = -3..12, lanes
+// past dx = 3 masked), the products in 32-bit lanes of the even and the odd columns (each sum is
+// at most 49 * 255^2 < 2^22): exact.
 using Ints8 = std::int32_t __attribute__((vector_size(32)));
-using Bytes8 = std::uint8_t __attribute__((vector_size(8)));
+using Shorts16 = std::int16_t __attribute__((vector_size(32)));
 
-LCV_KERNEL_INLINE Ints8 widen8i(const std::uint8_t* p) noexcept {
-  Bytes8 v;
-  std::memcpy(&v, p, sizeof(v));
-  return __builtin_convertvector(v, Ints8);
+LCV_KERNEL_INLINE Ints8 even_lanes(Shorts16 v) noexcept {  // lanes 0, 2, .., 14 sign-extended
+  return reinterpret_cast<Ints8>(reinterpret_cast<Dwords8>(v) << 16) >> 16;  // shift unsigned
+}
+LCV_KERNEL_INLINE Ints8 odd_lanes(Shorts16 v) noexcept {  // lanes 1, 3, .., 15 sign-extended
+  return reinterpret_cast<Ints8>(v) >> 16;
 }
 
 LCV_PIXEL_CLONES
 void harris_sums(const std::uint8_t* centre, std::ptrdiff_t stride, std::int32_t* a,
                  std::int32_t* b, std::int32_t* c) noexcept {
-  static_assert(kHarrisRadius == 3, "8 lanes hold the window's 7 columns");
-  const Ints8 window = {-1, -1, -1, -1, -1, -1, -1, 0};  // dx = -3..3
+  static_assert(kHarrisRadius == 3, "the window's 7 columns are lanes 0..6");
+  const Shorts16 window = {-1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   Ints8 xx = {};
   Ints8 yy = {};
   Ints8 xy = {};
   for (int dy = -kHarrisRadius; dy <= kHarrisRadius; ++dy) {
     const std::uint8_t* const r = centre + dy * stride - kHarrisRadius;
-    const Ints8 ix = (widen8i(r + 1) - widen8i(r - 1)) & window;
-    const Ints8 iy = (widen8i(r + stride) - widen8i(r - stride)) & window;
-    xx += ix * ix;
-    yy += iy * iy;
-    xy += ix * iy;
+    const Shorts16 ix = reinterpret_cast<Shorts16>(widen16(r + 1) - widen16(r - 1)) & window;
+    const Shorts16 iy =
+        reinterpret_cast<Shorts16>(widen16(r + stride) - widen16(r - stride)) & window;
+    const Ints8 ix_even = even_lanes(ix);
+    const Ints8 ix_odd = odd_lanes(ix);
+    const Ints8 iy_even = even_lanes(iy);
+    const Ints8 iy_odd = odd_lanes(iy);
+    xx += ix_even * ix_even + ix_odd * ix_odd;
+    yy += iy_even * iy_even + iy_odd * iy_odd;
+    xy += ix_even * iy_even + ix_odd * iy_odd;
   }
   std::int32_t sums[3] = {0, 0, 0};
   for (int lane = 0; lane < 8; ++lane) {
