@@ -648,16 +648,24 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
   // store it overlaps only in part (store-to-load forwarding).
   constexpr std::int32_t kColumns = 48;
   std::uint16_t vertical[(2 * kRadius + 1) * kColumns];
-  for (std::int32_t dy = -kRadius; dy <= kRadius; ++dy) {
-    const std::uint8_t* const row = centre + dy * stride - kFirst;
-    for (int block = 0; block < 3; ++block) {
-      const std::uint8_t* const r = row + 16 * block;
-      const Words16 sum = widen16(r - 4 * stride) + widen16(r + 4 * stride) +
-                          8 * (widen16(r - 3 * stride) + widen16(r + 3 * stride)) +
-                          28 * (widen16(r - 2 * stride) + widen16(r + 2 * stride)) +
-                          56 * (widen16(r - stride) + widen16(r + stride)) + 70 * widen16(r);
-      const Words16 shifted = sum >> 8;
-      std::memcpy(vertical + (dy + kRadius) * kColumns + 16 * block, &shifted, sizeof(shifted));
+  // The vertical binomial as 8 cascaded pairwise sums ((1 + z)^8): after input row k, level l
+  // holds the sum of rows k - l .. k of level l - 1 (state[l - 1] keeps level l - 1 at row k - 1),
+  // so each input row costs 8 additions and level 8 is the 9-row binomial sum (<= 255 * 256: no
+  // 16-bit lane overflows), exactly the direct weighted sum.
+  for (int block = 0; block < 3; ++block) {
+    const std::uint8_t* const column = centre - kFirst + 16 * block;
+    Words16 state[8] = {};
+    for (std::int32_t k = 0; k < 2 * kFirst + 1; ++k) {  // input rows dy = k - (R + 4)
+      Words16 level = widen16(column + (k - kFirst) * stride);
+      for (int l = 0; l < 8; ++l) {
+        const Words16 previous = state[l];
+        state[l] = level;
+        level += previous;
+      }
+      if (k >= 8) {  // level 8 is output row dy = k - 8 - R
+        const Words16 shifted = level >> 8;
+        std::memcpy(vertical + (k - 8) * kColumns + 16 * block, &shifted, sizeof(shifted));
+      }
     }
   }
   for (std::int32_t row = 0; row < 2 * kRadius + 1; ++row) {
