@@ -355,8 +355,33 @@ LCV_KERNEL_INLINE std::uint32_t lane_bits(Words16 low, Words16 high) noexcept {
          (byte_mask(quarters[3]) << 24U);
 }
 
+// The 16-bit circle masks of the even (0, 2, .., 30) or the odd pixels (1, 3, .., 31) of a block,
+// lane k for pixel 2 k or 2 k + 1, from the byte masks a (circle pixels 0..7) and b (8..15): the
+// bytes of each 16-bit half of a and b regrouped in place (no lane crossing).
+LCV_KERNEL_INLINE Words16 even_masks(Bytes32 a, Bytes32 b) noexcept {
+  return (reinterpret_cast<Words16>(a) & 0x00FFU) | (reinterpret_cast<Words16>(b) << 8);
+}
+LCV_KERNEL_INLINE Words16 odd_masks(Bytes32 a, Bytes32 b) noexcept {
+  return (reinterpret_cast<Words16>(a) >> 8) | (reinterpret_cast<Words16>(b) & 0xFF00U);
+}
+// Pixel order from even and odd lanes: pixels 0..15 (low) or 16..31 (high).
+LCV_KERNEL_INLINE Words16 merge_low(Words16 even, Words16 odd) noexcept {
+  return __builtin_shufflevector(even, odd, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+}
+LCV_KERNEL_INLINE Words16 merge_high(Words16 even, Words16 odd) noexcept {
+  return __builtin_shufflevector(even, odd, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30,
+                                 15, 31);
+}
+
+// 0xFFFF in the lanes whose circle mask has an arc of 9, else 0.
+LCV_KERNEL_INLINE Words16 arc_lanes(Words16 masks) noexcept {
+  return reinterpret_cast<Words16>(arcs_of_nine(masks) != Words16{});
+}
+
 // full_test16 for the 32 pixels centre[0..31] (one AVX2 register per step; two SSE2 / NEON
-// registers): the same scores, a bit per lane with a nonzero score.
+// registers): the same scores, a bit per lane with a nonzero score. The circle masks are built by
+// doubling and adding (pixel i's bit lands in bit i % 8), the arcs and sums are computed on the
+// even and the odd pixels separately (16-bit lanes without lane crossing), merged at the end.
 LCV_KERNEL_INLINE std::uint32_t full_test32(const std::uint8_t* centre,
                                             const std::ptrdiff_t* circle, std::uint8_t threshold,
                                             std::uint16_t* scores) noexcept {
@@ -365,54 +390,52 @@ LCV_KERNEL_INLINE std::uint32_t full_test32(const std::uint8_t* centre,
   Bytes32 high;
   Bytes32 low;
   saturated_bounds(c, Bytes32{} + threshold, &high, &low);
-  Bytes32 bright_bits[2] = {};  // circle pixels 0..7, 8..15: bit i % 8
-  Bytes32 dark_bits[2] = {};
-  for (int i = 0; i < 16; ++i) {
-    Bytes32 v;
-    std::memcpy(&v, centre + circle[i], sizeof(v));
-    const auto bit = static_cast<std::uint8_t>(1U << (i % 8));
-    bright_bits[i / 8] |= at_most(v, high) & bit;  // complemented below
-    dark_bits[i / 8] |= at_least(v, low) & bit;
+  Bytes32 not_bright[2] = {};  // circle pixels 0..7, 8..15: bit i % 8 set iff v_i <= c + t
+  Bytes32 not_dark[2] = {};
+  for (int half = 0; half < 2; ++half) {
+    for (int i = 7; i >= 0; --i) {  // bits = 2 bits + (0 or 1): pixel 8 half + i ends in bit i
+      Bytes32 v;
+      std::memcpy(&v, centre + circle[8 * half + i], sizeof(v));
+      not_bright[half] = not_bright[half] + not_bright[half] - at_most(v, high);
+      not_dark[half] = not_dark[half] + not_dark[half] - at_least(v, low);
+    }
   }
-  for (int k = 0; k < 2; ++k) {
-    bright_bits[k] = ~bright_bits[k];
-    dark_bits[k] = ~dark_bits[k];
-  }
+  const Bytes32 bright[2] = {~not_bright[0], ~not_bright[1]};
+  const Bytes32 dark[2] = {~not_dark[0], ~not_dark[1]};
   const Words16 zero = {};
-  const Words16 bright_arc_low =
-      reinterpret_cast<Words16>(arcs_of_nine(masks_low(bright_bits[0], bright_bits[1])) != zero);
-  const Words16 bright_arc_high =
-      reinterpret_cast<Words16>(arcs_of_nine(masks_high(bright_bits[0], bright_bits[1])) != zero);
-  const Words16 dark_arc_low =
-      reinterpret_cast<Words16>(arcs_of_nine(masks_low(dark_bits[0], dark_bits[1])) != zero);
-  const Words16 dark_arc_high =
-      reinterpret_cast<Words16>(arcs_of_nine(masks_high(dark_bits[0], dark_bits[1])) != zero);
-  const Words16 arc_low = bright_arc_low | dark_arc_low;
-  const Words16 arc_high = bright_arc_high | dark_arc_high;
-  const std::uint32_t nonzero = lane_bits(arc_low, arc_high);
-  if (nonzero == 0) {
+  const Words16 bright_even = arc_lanes(even_masks(bright[0], bright[1]));
+  const Words16 bright_odd = arc_lanes(odd_masks(bright[0], bright[1]));
+  const Words16 dark_even = arc_lanes(even_masks(dark[0], dark[1]));
+  const Words16 dark_odd = arc_lanes(odd_masks(dark[0], dark[1]));
+  const Words16 any = bright_even | bright_odd | dark_even | dark_odd;
+  std::uint64_t quarters[4];
+  std::memcpy(quarters, &any, sizeof(quarters));
+  if ((quarters[0] | quarters[1] | quarters[2] | quarters[3]) == 0) {
     std::memset(scores, 0, 32 * sizeof(std::uint16_t));
     return 0;
   }
-  Words16 bright_low = {};
-  Words16 bright_high = {};
-  Words16 dark_low = {};
-  Words16 dark_high = {};
+  Words16 bright_sum_even = {};
+  Words16 bright_sum_odd = {};
+  Words16 dark_sum_even = {};
+  Words16 dark_sum_odd = {};
   for (int i = 0; i < 16; ++i) {
     Bytes32 v;
     std::memcpy(&v, centre + circle[i], sizeof(v));
-    const Bytes32 above = (v - high) & reinterpret_cast<Bytes32>(v > high);
-    const Bytes32 below = (low - v) & reinterpret_cast<Bytes32>(v < low);
-    bright_low += widen_low(above);
-    bright_high += widen_high(above);
-    dark_low += widen_low(below);
-    dark_high += widen_high(below);
+    const auto above = reinterpret_cast<Words16>((v - high) & reinterpret_cast<Bytes32>(v > high));
+    const auto below = reinterpret_cast<Words16>((low - v) & reinterpret_cast<Bytes32>(v < low));
+    bright_sum_even += above & 0x00FFU;
+    bright_sum_odd += above >> 8;
+    dark_sum_even += below & 0x00FFU;
+    dark_sum_odd += below >> 8;
   }
-  const Words16 score_low = (bright_low & bright_arc_low) | (dark_low & dark_arc_low);
-  const Words16 score_high = (bright_high & bright_arc_high) | (dark_high & dark_arc_high);
+  const Words16 even = (bright_sum_even & bright_even) | (dark_sum_even & dark_even);
+  const Words16 odd = (bright_sum_odd & bright_odd) | (dark_sum_odd & dark_odd);
+  const Words16 score_low = merge_low(even, odd);
+  const Words16 score_high = merge_high(even, odd);
   std::memcpy(scores, &score_low, sizeof(score_low));
   std::memcpy(scores + 16, &score_high, sizeof(score_high));
-  return nonzero;
+  return lane_bits(reinterpret_cast<Words16>(score_low != zero),
+                   reinterpret_cast<Words16>(score_high != zero));
 }
 
 // The full FAST test of one pixel, the definition the lane versions follow: the SAD score over
