@@ -925,12 +925,14 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   resize_masks_.reset(new (std::nothrow) std::uint8_t[4U * width + 32U]());
   resize_x_.reset(new (std::nothrow) std::uint32_t[width]());
   scores_.reset(new (std::nothrow) std::uint16_t[3U * width]());
-  corner_columns_.reset(new (std::nothrow) std::uint16_t[3U * width]());
+  corner_columns_.reset(new (std::nothrow) std::uint16_t[4U * width]());
   column_cell_.reset(new (std::nothrow) std::uint16_t[width]());
   heaps_.reset(new (std::nothrow) std::uint64_t[candidate_capacity_]());
   heap_sizes_.reset(new (std::nothrow) std::uint16_t[std::size_t{levels_} * cells_]());
   candidates_.reset(new (std::nothrow) Candidate[candidate_capacity_]());
   order_.reset(new (std::nothrow) std::uint32_t[candidate_capacity_]());
+  sort_keys_.reset(new (std::nothrow) std::uint64_t[2U * std::size_t{candidate_capacity_}]());
+  sort_spare_.reset(new (std::nothrow) std::uint32_t[candidate_capacity_]());
   taken_.reset(new (std::nothrow) std::uint8_t[candidate_capacity_]());
   selected_.reset(new (std::nothrow) std::uint32_t[options.max_features]());
   bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
@@ -940,16 +942,16 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
                              std::uint16_t[std::size_t{kAngleBins} * kDescriptorPairs * 2U]());
   if (!pyramid_ || !row_work_ || !resize_weights_ || !resize_sources_ || !resize_masks_ ||
       !resize_x_ || !scores_ || !column_cell_ || !heaps_ || !heap_sizes_ || !candidates_ ||
-      !order_ || !taken_ || !selected_ || !bins_ || !cell_counts_ || !rotated_ ||
-      !pattern_offsets_) {
+      !order_ || !sort_keys_ || !sort_spare_ || !taken_ || !selected_ || !bins_ || !cell_counts_ ||
+      !rotated_ || !pattern_offsets_) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
   }
   storage_bytes_ = (pixels - level0) + 2U * width * 4U + 2U * width * 4U + (width / 8U + 1U) * 4U +
-                   (4U * width + 32U) + width * 4U + 3U * width * 2U + 3U * width * 2U +
+                   (4U * width + 32U) + width * 4U + 3U * width * 2U + 4U * width * 2U +
                    width * 2U + candidate_capacity_ * 8U + std::size_t{levels_} * cells_ * 2U +
-                   candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 5U +
+                   candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 25U +
                    options.max_features * 5U + cells_ * 4U +
                    std::size_t{kAngleBins} * kDescriptorPairs * (sizeof(OrbPatternPair) + 4U);
   // The pattern, and its rotations by k * 12 degrees (Q14, rounded to the nearest pixel).
@@ -1262,20 +1264,26 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
         }
       }
     } else {
+      // All eight comparisons without a branch (their outcomes are unpredictable), the maxima
+      // listed without one (written always, counted if a maximum), then offered in column order.
+      std::uint16_t* const maxima = corner_columns + 3U * std::size_t{width};
+      std::uint32_t count = 0;
       for (std::uint32_t k = 0; k < corner_counts[middle_slot]; ++k) {
         const std::uint32_t x = middle_corners[k];
         const std::uint16_t s = middle[x];
-        // All eight comparisons, without a branch each (their outcomes are unpredictable).
-        const bool maximum =
+        const int maximum =
             static_cast<int>(s > middle[x - 1]) & static_cast<int>(s >= middle[x + 1]) &
             static_cast<int>(s > above[x - 1]) & static_cast<int>(s > above[x]) &
             static_cast<int>(s > above[x + 1]) & static_cast<int>(s >= below[x - 1]) &
             static_cast<int>(s >= below[x]) & static_cast<int>(s >= below[x + 1]);
-        if (maximum) {
-          ++corners;
-          insert(cell_row + column_cell_[x - b],
-                 (std::uint64_t{s} << 40U) | (std::uint64_t{row} << 20U) | x);
-        }
+        maxima[count] = static_cast<std::uint16_t>(x);
+        count += static_cast<std::uint32_t>(maximum);
+      }
+      for (std::uint32_t k = 0; k < count; ++k) {
+        const std::uint32_t x = maxima[k];
+        ++corners;
+        insert(cell_row + column_cell_[x - b],
+               (std::uint64_t{middle[x]} << 40U) | (std::uint64_t{row} << 20U) | x);
       }
     }
   }
@@ -1327,28 +1335,81 @@ void FastOrbExtractor::score_level(std::uint32_t level) noexcept {
   work_.harris += candidate_count_ - first;
 }
 
+void FastOrbExtractor::sort_candidates() noexcept {
+  // order_[0..n) = the candidates by decreasing Harris response, ties by finer level, then by the
+  // larger (score, row, column) key: an LSD radix sort (8-bit digits, stable) of the 54-bit key
+  // (R + 2^49) * 16 + (15 - level) complemented (|R| < 2^49: a, b <= 49 * 255^2, so 25 a b < 2^48
+  // and (a + b)^2 + 25 c^2 < 2^49), then each run of equal keys (equal R and level) by key.
+  // Deterministic, no comparison branches to mispredict, O(7 n + 7 * 256).
+  const std::uint32_t n = candidate_count_;
+  const Candidate* const candidates = candidates_.get();
+  constexpr std::int64_t kBias = std::int64_t{1} << 49;
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 54) - 1U;
+  std::uint64_t* keys = sort_keys_.get();
+  std::uint64_t* spare_keys = keys + candidate_capacity_;
+  std::uint32_t* indices = order_.get();
+  std::uint32_t* spare_indices = sort_spare_.get();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Candidate& candidate = candidates[i];
+    const auto biased = static_cast<std::uint64_t>(
+        std::clamp<std::int64_t>(candidate.harris + kBias, 0, 2 * kBias - 1));
+    keys[i] = ~((biased << 4U) | (15U - candidate.level)) & kMask;
+    indices[i] = i;
+  }
+  for (std::uint32_t shift = 0; shift < 56; shift += 8) {
+    std::uint32_t counts[256] = {};
+    for (std::uint32_t i = 0; i < n; ++i) {
+      ++counts[(keys[i] >> shift) & 0xFFU];
+    }
+    if (n == 0 || counts[(keys[0] >> shift) & 0xFFU] == n) {
+      continue;  // every key has this digit: the pass would not move anything
+    }
+    std::uint32_t start = 0;
+    for (std::uint32_t& count : counts) {
+      const std::uint32_t next = start + count;
+      count = start;
+      start = next;
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t slot = counts[(keys[i] >> shift) & 0xFFU]++;
+      spare_keys[slot] = keys[i];
+      spare_indices[slot] = indices[i];
+    }
+    std::swap(keys, spare_keys);
+    std::swap(indices, spare_indices);
+  }
+  if (indices != order_.get()) {
+    std::copy(indices, indices + n, order_.get());
+    std::copy(keys, keys + n, spare_keys);
+    keys = spare_keys;
+    indices = order_.get();
+  }
+  for (std::uint32_t first = 0; first < n;) {
+    std::uint32_t end = first + 1U;
+    while (end < n && keys[end] == keys[first]) {
+      ++end;
+    }
+    for (std::uint32_t i = first + 1U; i < end; ++i) {  // insertion sort by key, decreasing
+      const std::uint32_t moving = indices[i];
+      std::uint32_t j = i;
+      while (j > first && candidates[indices[j - 1U]].key < candidates[moving].key) {
+        indices[j] = indices[j - 1U];
+        --j;
+      }
+      indices[j] = moving;
+    }
+    first = end;
+  }
+}
+
 std::uint32_t FastOrbExtractor::select_features() noexcept {
   // Every level's candidates by decreasing Harris response (ties: finer level, then the larger
   // (score, row, column) key); a first pass keeps at most ceil(max_features / cells) per cell of
   // the image grid, a second fills up with the strongest left (the bucketing OrbExtractor applies
   // to cv::ORB's candidates).
   const Candidate* const candidates = candidates_.get();
-  for (std::uint32_t i = 0; i < candidate_count_; ++i) {
-    order_[i] = i;
-    taken_[i] = 0;
-  }
-  std::sort(order_.get(), order_.get() + candidate_count_,
-            [candidates](std::uint32_t i, std::uint32_t j) {
-              const Candidate& a = candidates[i];
-              const Candidate& b = candidates[j];
-              if (a.harris != b.harris) {
-                return a.harris > b.harris;
-              }
-              if (a.level != b.level) {
-                return a.level < b.level;
-              }
-              return a.key > b.key;
-            });
+  sort_candidates();
+  std::fill(taken_.get(), taken_.get() + candidate_count_, std::uint8_t{0});
   const std::uint32_t quota = options_.max_features;
   const std::uint32_t per_cell = (quota + cells_ - 1U) / cells_;
   std::fill(cell_counts_.get(), cell_counts_.get() + cells_, 0U);

@@ -226,6 +226,7 @@ class FastOrbExtractor {
                    std::uint32_t source_height, std::size_t source_stride) noexcept;
   void detect_level(std::uint32_t level) noexcept;
   void score_level(std::uint32_t level) noexcept;
+  void sort_candidates() noexcept;
   [[nodiscard]] std::uint32_t select_features() noexcept;
   [[nodiscard]] std::uint32_t orientation(const Candidate& candidate) const noexcept;
   // Writes the keypoint and descriptor, returns the angle bin of the pattern used.
@@ -253,12 +254,14 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint32_t[]> resize_sources_;  // resize: first source column of 8 columns
   std::unique_ptr<std::uint8_t[]> resize_masks_;     // resize: byte picks of 8 columns (16 each)
   std::unique_ptr<std::uint16_t[]> scores_;          // 3 rows of FAST scores
-  std::unique_ptr<std::uint16_t[]> corner_columns_;  // 3 rows of corner columns
+  std::unique_ptr<std::uint16_t[]> corner_columns_;  // 3 rows of corner columns, a row of maxima
   std::unique_ptr<std::uint16_t[]> column_cell_;     // detection column -> grid column
   std::unique_ptr<std::uint64_t[]> heaps_;           // all cells' heaps
   std::unique_ptr<std::uint16_t[]> heap_sizes_;      // per level and cell
   std::unique_ptr<Candidate[]> candidates_;
   std::unique_ptr<std::uint32_t[]> order_;
+  std::unique_ptr<std::uint64_t[]> sort_keys_;   // radix sort: keys and their spare
+  std::unique_ptr<std::uint32_t[]> sort_spare_;  // radix sort: spare indices
   std::unique_ptr<std::uint8_t[]> taken_;
   std::unique_ptr<std::uint32_t[]> selected_;  // candidate indices of the output
   std::unique_ptr<std::uint8_t[]> bins_;       // angle bin of each output feature
