@@ -809,15 +809,12 @@ std::uint32_t binary_angle_atan2(std::int64_t y, std::int64_t x) noexcept {
     // Arithmetic shifts of negative values: defined by GCC and Clang on both targets (C++20 too).
     const std::int64_t x_shifted = x >> i;
     const std::int64_t y_shifted = y >> i;
-    if (y > 0) {
-      x += y_shifted;
-      y -= x_shifted;
-      angle += kCordicAtan[i];
-    } else {
-      x -= y_shifted;
-      y += x_shifted;
-      angle -= kCordicAtan[i];
-    }
+    // Rotate towards y = 0: by +atan(2^-i) if y > 0, else by -atan(2^-i); the sign applied as a
+    // mask (v ^ m) - m = v or -v (its branch would be unpredictable).
+    const std::int64_t m = -static_cast<std::int64_t>(y < 0);
+    x += (y_shifted ^ m) - m;
+    y -= (x_shifted ^ m) - m;
+    angle += (kCordicAtan[i] ^ m) - m;
   }
   const std::uint32_t turn = base + static_cast<std::uint32_t>(angle);  // modulo 2^32
   return ((turn + 0x8000U) >> 16U) & 0xFFFFU;
