@@ -1146,10 +1146,12 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(map_statistics.worker_allocations));
   const lcv::StageTimingTable& latency = pipeline.map_latency();
   std::printf(
-      "  loops verified %llu, given to the map %zu, kept by the map %zu; online map: %llu solves, "
-      "update latency p50 %.0f ms p99 %.0f ms; last solve %.1f ms\n",
+      "  loops verified %llu, given to the map %zu (dropped, the map full: %llu), kept by the map "
+      "%zu; online map: %llu solves, update latency p50 %.0f ms p99 %.0f ms; last solve %.1f ms\n",
       static_cast<unsigned long long>(pipeline.statistics().loops_verified),
-      static_cast<std::size_t>(pipeline.statistics().loops), pipeline.kept_loop_count(),
+      static_cast<std::size_t>(pipeline.statistics().loops),
+      static_cast<unsigned long long>(pipeline.statistics().loops_dropped),
+      pipeline.kept_loop_count(),
       static_cast<unsigned long long>(map_statistics.solves), latency.quantile_us(0, 0.5) / 1000.0,
       latency.quantile_us(0, 0.99) / 1000.0, counters.map_solve_ms);
   if (evaluation.has_ground_truth) {

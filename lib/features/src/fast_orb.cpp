@@ -1,5 +1,7 @@
 #include "lcv/features/fast_orb.hpp"
 
+#include "cell_quota.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
@@ -317,30 +319,12 @@ LCV_KERNEL_INLINE Words16 load16w(const std::uint16_t* p) noexcept {
   return v;
 }
 
-// Words16 lanes k of the 16-bit circle masks of pixels 0..15 (low) or 16..31 (high) from the
-// byte masks of circle pixels 0..7 (a) and 8..15 (b).
-LCV_KERNEL_INLINE Words16 masks_low(Bytes32 a, Bytes32 b) noexcept {
-  return reinterpret_cast<Words16>(
-      __builtin_shufflevector(a, b, 0, 32, 1, 33, 2, 34, 3, 35, 4, 36, 5, 37, 6, 38, 7, 39, 8, 40,
-                              9, 41, 10, 42, 11, 43, 12, 44, 13, 45, 14, 46, 15, 47));
-}
-LCV_KERNEL_INLINE Words16 masks_high(Bytes32 a, Bytes32 b) noexcept {
-  return reinterpret_cast<Words16>(
-      __builtin_shufflevector(a, b, 16, 48, 17, 49, 18, 50, 19, 51, 20, 52, 21, 53, 22, 54, 23, 55,
-                              24, 56, 25, 57, 26, 58, 27, 59, 28, 60, 29, 61, 30, 62, 31, 63));
-}
+// arcs_of_nine() of 16 lanes.
 LCV_KERNEL_INLINE Words16 arcs_of_nine(Words16 mask) noexcept {
   Words16 run = mask & ((mask >> 1) | (mask << 15));  // 2 in a row
   run &= (run >> 2) | (run << 14);                    // 4
   run &= (run >> 4) | (run << 12);                    // 8
   return run & ((mask >> 8) | (mask << 8));           // 9
-}
-// Bytes 0..15 (low) or 16..31 (high) of v widened to 16 bits.
-LCV_KERNEL_INLINE Words16 widen_low(Bytes32 v) noexcept {
-  return masks_low(v, Bytes32{});
-}
-LCV_KERNEL_INLINE Words16 widen_high(Bytes32 v) noexcept {
-  return masks_high(v, Bytes32{});
 }
 // A bit per 16-bit lane of two lane masks (0xFFFF or 0): bit k of the result for lane k of low,
 // bit 16 + k for lane k of high.
@@ -1406,30 +1390,15 @@ std::uint32_t FastOrbExtractor::select_features() noexcept {
   // to cv::ORB's candidates).
   const Candidate* const candidates = candidates_.get();
   sort_candidates();
-  std::fill(taken_.get(), taken_.get() + candidate_count_, std::uint8_t{0});
-  const std::uint32_t quota = options_.max_features;
-  const std::uint32_t per_cell = (quota + cells_ - 1U) / cells_;
-  std::fill(cell_counts_.get(), cell_counts_.get() + cells_, 0U);
-  std::uint32_t taken = 0;
-  for (std::uint32_t k = 0; k < candidate_count_ && taken < quota; ++k) {
-    const std::uint32_t index = order_[k];
-    std::uint32_t& count = cell_counts_[candidates[index].cell];
-    if (count < per_cell) {
-      ++count;
-      taken_[index] = 1;
-      ++taken;
-    }
-  }
-  for (std::uint32_t k = 0; k < candidate_count_ && taken < quota; ++k) {
-    const std::uint32_t index = order_[k];
-    if (taken_[index] == 0) {
-      taken_[index] = 1;
-      ++taken;
-    }
-  }
+  const std::uint32_t* const order = order_.get();
+  const detail::CellQuotaResult quota = detail::take_by_cell_quota(
+      candidate_count_, cells_, options_.max_features,
+      [candidates, order](std::uint32_t k) { return candidates[order[k]].cell; },
+      cell_counts_.get(), taken_.get());
+  last_full_cells_ = quota.full_cells;
   std::uint32_t kept = 0;
   for (std::uint32_t k = 0; k < candidate_count_; ++k) {
-    if (taken_[order_[k]] != 0) {
+    if (taken_[k] != 0) {
       selected_[kept++] = order_[k];
     }
   }
@@ -1571,25 +1540,6 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
   last_levels_ = usable_levels;
   features->set_count(kept);
   features->set_image_size(width, height);
-  // Cells of the level-0 grid at the bucketing quota.
-  const std::uint32_t columns = options_.grid_columns;
-  const std::uint32_t rows = options_.grid_rows;
-  std::fill(cell_counts_.get(), cell_counts_.get() + cells_, 0U);
-  for (std::uint32_t i = 0; i < kept; ++i) {
-    const auto column = std::min<std::uint32_t>(
-        columns - 1U,
-        static_cast<std::uint32_t>(std::max(0.0F, keypoints[i].x) * static_cast<float>(columns) /
-                                   static_cast<float>(width)));
-    const auto row = std::min<std::uint32_t>(
-        rows - 1U,
-        static_cast<std::uint32_t>(std::max(0.0F, keypoints[i].y) * static_cast<float>(rows) /
-                                   static_cast<float>(height)));
-    ++cell_counts_[row * columns + column];
-  }
-  const std::uint32_t quota = (options_.max_features + cells_ - 1U) / cells_;
-  last_full_cells_ = static_cast<std::uint32_t>(
-      std::count_if(cell_counts_.get(), cell_counts_.get() + cells_,
-                    [quota](std::uint32_t count) { return count >= quota; }));
   return Status();
 }
 

@@ -1,5 +1,7 @@
 #include "lcv/features/orb_extractor.hpp"
 
+#include "cell_quota.hpp"
+
 #include <algorithm>
 #include <cstring>
 #include <exception>
@@ -161,14 +163,10 @@ Status OrbExtractor::extract(const cv::Mat& image, FeatureSet* features) noexcep
   });
 
   const std::uint32_t cells = options_.grid_columns * options_.grid_rows;
-  const std::uint32_t quota = (options_.max_features + cells - 1U) / cells;
-  std::fill(cell_counts_.get(), cell_counts_.get() + cells, 0U);
-  std::fill(selected_.get(), selected_.get() + candidate_count, std::uint8_t{0});
   const float cell_width =
       static_cast<float>(image.cols) / static_cast<float>(options_.grid_columns);
   const float cell_height = static_cast<float>(image.rows) / static_cast<float>(options_.grid_rows);
-  std::uint32_t kept = 0;
-  for (std::uint32_t k = 0; k < candidate_count && kept < options_.max_features; ++k) {
+  const auto cell_of = [&](std::uint32_t k) {
     const cv::KeyPoint& keypoint = candidates[order[k]];
     const auto column =
         std::min(options_.grid_columns - 1U,
@@ -176,21 +174,12 @@ Status OrbExtractor::extract(const cv::Mat& image, FeatureSet* features) noexcep
     const auto row =
         std::min(options_.grid_rows - 1U,
                  static_cast<std::uint32_t>(std::max(0.0F, keypoint.pt.y / cell_height)));
-    std::uint32_t& cell = cell_counts_[row * options_.grid_columns + column];
-    if (cell < quota) {
-      ++cell;
-      selected_[k] = 1;
-      ++kept;
-    }
-  }
-  last_full_cells_ =
-      static_cast<std::uint32_t>(std::count(cell_counts_.get(), cell_counts_.get() + cells, quota));
-  for (std::uint32_t k = 0; k < candidate_count && kept < options_.max_features; ++k) {
-    if (selected_[k] == 0) {
-      selected_[k] = 1;
-      ++kept;
-    }
-  }
+    return row * options_.grid_columns + column;
+  };
+  const detail::CellQuotaResult quota = detail::take_by_cell_quota(
+      candidate_count, cells, options_.max_features, cell_of, cell_counts_.get(), selected_.get());
+  const std::uint32_t kept = quota.kept;
+  last_full_cells_ = quota.full_cells;
 
   Keypoint* const out_keypoints = features->keypoints();
   Descriptor256* const out_descriptors = features->descriptors();

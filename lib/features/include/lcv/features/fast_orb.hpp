@@ -67,7 +67,7 @@
 // - init(options) allocates everything (pyramid levels 1.. for max_image_width x
 //   max_image_height, heaps, candidates, rotated patterns, one angle-bin byte per feature):
 //   storage_bytes() reports it, about W * H * (s^-2 + s^-4 + ...) bytes plus the heaps and
-//   candidates, 0.9 MB for 752x480 with 8 levels of 1.2.
+//   candidates, 1.0 MB for 752x480 with 8 levels of 1.2.
 // - last_feature_origin(), last_level() and last_smoothed_patch() read what the last extract()
 //   left (no allocation); the levels stay valid until the next extract() or init() (level 0 is
 //   the caller's image, as long as the caller keeps it).
