@@ -19,9 +19,10 @@
 //      (strictly larger than the neighbours above/left, at least as large as those below/right).
 //      A 32-pixel block with a compass survivor gets the full test of all 32 at once (vector
 //      lanes: masks and arcs first, sums only if a lane has an arc; a row's tail 16 at once, then
-//      one by one), a row with a corner per 6 columns or more the suppression of 16 columns at
-//      once; both decide exactly as the one-pixel code (a pixel that fails the compass test has no
-//      arc), in the same column order.
+//      a 16-pixel window overlapping the tested pixels, one by one only in rows narrower than 16),
+//      a row with a corner per 6 columns or more the suppression of 16 columns at once; both
+//      decide exactly as the one-pixel code (a pixel that fails the compass test has no arc), in
+//      the same column order.
 //   3. Budget during detection: the detection area of each level is cut into grid_columns x
 //      grid_rows cells; each cell owns a fixed-size min-heap of capacity
 //      max(1, floor(2 candidates_l / cells)), candidates_l the level's share of candidate_features
