@@ -1151,9 +1151,9 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(pipeline.statistics().loops_verified),
       static_cast<std::size_t>(pipeline.statistics().loops),
       static_cast<unsigned long long>(pipeline.statistics().loops_dropped),
-      pipeline.kept_loop_count(),
-      static_cast<unsigned long long>(map_statistics.solves), latency.quantile_us(0, 0.5) / 1000.0,
-      latency.quantile_us(0, 0.99) / 1000.0, counters.map_solve_ms);
+      pipeline.kept_loop_count(), static_cast<unsigned long long>(map_statistics.solves),
+      latency.quantile_us(0, 0.5) / 1000.0, latency.quantile_us(0, 0.99) / 1000.0,
+      counters.map_solve_ms);
   if (evaluation.has_ground_truth) {
     std::printf(
         "  loop precision %.3f recall %.3f; map loop precision %.3f; ATE (aligned) odometry "
