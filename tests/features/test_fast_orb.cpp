@@ -239,6 +239,34 @@ TEST(FastOrb, SameImageGivesIdenticalFeaturesAndTheGoldenDigest) {
   EXPECT_EQ(hash, 0x02c4d9a8b889c473ULL);
 }
 
+// The column tables (resize, grid) are built for an image size and rebuilt when it changes:
+// alternating sizes on one extractor gives each image what a fresh extractor gives it.
+TEST(FastOrb, ChangingImageSizeGivesWhatAFreshExtractorGives) {
+  const cv::Mat large = synthetic_scene(640, 480, 3);
+  const cv::Mat small = noise_image(301, 227);
+  FastOrbExtractor reused;
+  FastOrbExtractor fresh_large;
+  FastOrbExtractor fresh_small;
+  for (FastOrbExtractor* extractor : {&reused, &fresh_large, &fresh_small}) {
+    ASSERT_TRUE(extractor->init(own_options(640, 480)).ok());
+  }
+  FeatureSet expected_large;
+  FeatureSet expected_small;
+  FeatureSet got;
+  ASSERT_TRUE(expected_large.init(500).ok());
+  ASSERT_TRUE(expected_small.init(500).ok());
+  ASSERT_TRUE(got.init(500).ok());
+  ASSERT_TRUE(fresh_large.extract(large, &expected_large).ok());
+  ASSERT_TRUE(fresh_small.extract(small, &expected_small).ok());
+  ASSERT_GT(expected_small.count(), 0U);
+  for (int round = 0; round < 2; ++round) {
+    ASSERT_TRUE(reused.extract(large, &got).ok());
+    EXPECT_TRUE(same_features(got, expected_large)) << "round " << round;
+    ASSERT_TRUE(reused.extract(small, &got).ok());
+    EXPECT_TRUE(same_features(got, expected_small)) << "round " << round;
+  }
+}
+
 // FAST-9 by its definition, one pixel at a time (the reference of the extractor's vectorised
 // detection): the SAD score over the polarity of an arc of 9 contiguous circle pixels brighter than
 // c + t or darker than c - t, 0 without one; compass survivors counted as the extractor counts its

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <type_traits>
 
 namespace lcv {
 
@@ -95,8 +96,8 @@ LCV_KERNEL_INLINE Words8 arcs_of_nine(Words8 mask) noexcept {
 }
 
 // The 32-byte vector helpers below are internal and inlined: the ABI of passing 32-byte vectors
-// (-Wpsabi) never applies.
-#if defined(__GNUC__) && !defined(__clang__)
+// (-Wpsabi) never applies (GCC and Clang both read this pragma).
+#if defined(__GNUC__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 // 32 lanes of 8 bits (two SSE2 / NEON registers, one AVX2 register).
@@ -162,6 +163,17 @@ LCV_KERNEL_INLINE std::uint32_t byte_mask(std::uint64_t bytes) noexcept {
                                     56U);
 }
 
+// A bit per 16-bit lane of two lane masks (0xFFFF or 0): bit k of the result for lane k of low,
+// bit 8 + k for lane k of high (the low byte of each lane, then byte_mask()).
+LCV_KERNEL_INLINE std::uint32_t lane_bits(Words8 low, Words8 high) noexcept {
+  const Bytes16 lanes =
+      __builtin_shufflevector(reinterpret_cast<Bytes16>(low), reinterpret_cast<Bytes16>(high), 0, 2,
+                              4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  std::uint64_t halves[2];
+  std::memcpy(halves, &lanes, sizeof(halves));
+  return byte_mask(halves[0]) | (byte_mask(halves[1]) << 8U);
+}
+
 // The full FAST test of the 16 pixels centre[0..15] at once: writes what the scalar full test
 // returns for each (the SAD score over the arc's polarity, 0 without an arc of 9) to scores[0..15]
 // and returns a bit per lane with a nonzero score. With c +- t saturated (saturated_bounds),
@@ -221,14 +233,7 @@ LCV_KERNEL_INLINE std::uint32_t full_test16(const std::uint8_t* centre,
   const Words8 score_high = (bright_high & bright_arc_high) | (dark_high & dark_arc_high);
   std::memcpy(scores, &score_low, sizeof(score_low));
   std::memcpy(scores + 8, &score_high, sizeof(score_high));
-  // One byte per lane (the low bytes of the 16-bit arc masks), then a bit per lane.
-  const Bytes16 lanes =
-      __builtin_shufflevector(reinterpret_cast<Bytes16>(bright_arc_low | dark_arc_low),
-                              reinterpret_cast<Bytes16>(bright_arc_high | dark_arc_high), 0, 2, 4,
-                              6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-  std::uint64_t halves[2];
-  std::memcpy(halves, &lanes, sizeof(halves));
-  return byte_mask(halves[0]) | (byte_mask(halves[1]) << 8U);
+  return lane_bits(bright_arc_low | dark_arc_low, bright_arc_high | dark_arc_high);
 }
 
 // 3x3 non-maximum suppression of the 16 scores middle[0..15] (rows above and below, columns -1 and
@@ -246,12 +251,7 @@ std::uint32_t suppress16(const std::uint16_t* middle, const std::uint16_t* above
         (s > load8w(above + o)) & (s > load8w(above + o + 1)) & (s >= load8w(below + o - 1)) &
         (s >= load8w(below + o)) & (s >= load8w(below + o + 1)));
   }
-  const Bytes16 lanes = __builtin_shufflevector(reinterpret_cast<Bytes16>(masks[0]),
-                                                reinterpret_cast<Bytes16>(masks[1]), 0, 2, 4, 6, 8,
-                                                10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-  std::uint64_t halves[2];
-  std::memcpy(halves, &lanes, sizeof(halves));
-  return byte_mask(halves[0]) | (byte_mask(halves[1]) << 8U);
+  return lane_bits(masks[0], masks[1]);
 }
 
 // A row with at least one corner per this many columns is suppressed 16 columns at a time.
@@ -450,6 +450,19 @@ std::uint16_t full_test_one(const std::uint8_t* centre, const std::ptrdiff_t* ci
   return static_cast<std::uint16_t>(sum);
 }
 
+// Appends x + k to corners[found..] for each set bit k of lanes, in increasing order; returns the
+// new count.
+LCV_KERNEL_INLINE std::uint32_t append_corners(std::uint32_t lanes, std::uint32_t x,
+                                               std::uint16_t* corners,
+                                               std::uint32_t found) noexcept {
+  while (lanes != 0) {
+    corners[found++] =
+        static_cast<std::uint16_t>(x + static_cast<std::uint32_t>(__builtin_ctz(lanes)));
+    lanes &= lanes - 1U;
+  }
+  return found;
+}
+
 // FAST on the pixels [begin, end) of row p (stride in bytes, circle offsets from the centre):
 // the compass test, then the full test of every 32-pixel block with a compass survivor, 32 lanes
 // at once (a pixel that failed the compass test has no arc of 9: its lane scores 0, as the scalar
@@ -477,12 +490,7 @@ std::uint32_t detect_row(const std::uint8_t* p, std::ptrdiff_t stride, const std
         (__builtin_popcountll(quarters[0]) + __builtin_popcountll(quarters[1]) +
          __builtin_popcountll(quarters[2]) + __builtin_popcountll(quarters[3])) /
         8);
-    std::uint32_t nonzero = full_test32(p + x, circle, threshold, scores + x);
-    while (nonzero != 0) {
-      corners[found++] =
-          static_cast<std::uint16_t>(x + static_cast<std::uint32_t>(__builtin_ctz(nonzero)));
-      nonzero &= nonzero - 1U;
-    }
+    found = append_corners(full_test32(p + x, circle, threshold, scores + x), x, corners, found);
   }
   for (; x + 16U <= end; x += 16U) {
     const Bytes16 flags = compass_lanes<Bytes16>(p + x, stride, threshold);
@@ -493,12 +501,7 @@ std::uint32_t detect_row(const std::uint8_t* p, std::ptrdiff_t stride, const std
     }
     tests += static_cast<std::uint64_t>(
         (__builtin_popcountll(halves[0]) + __builtin_popcountll(halves[1])) / 8);
-    std::uint32_t nonzero = full_test16(p + x, circle, threshold, scores + x);
-    while (nonzero != 0) {
-      corners[found++] =
-          static_cast<std::uint16_t>(x + static_cast<std::uint32_t>(__builtin_ctz(nonzero)));
-      nonzero &= nonzero - 1U;
-    }
+    found = append_corners(full_test16(p + x, circle, threshold, scores + x), x, corners, found);
   }
   if (x < end && end - begin >= 16U) {
     // The last 16 pixels of the row, overlapping the ones already tested: their lanes are masked
@@ -518,13 +521,9 @@ std::uint32_t detect_row(const std::uint8_t* p, std::ptrdiff_t stride, const std
     if ((halves[0] | halves[1]) != 0) {
       tests += static_cast<std::uint64_t>(
           (__builtin_popcountll(halves[0]) + __builtin_popcountll(halves[1])) / 8);
-      std::uint32_t nonzero =
+      const std::uint32_t lanes =
           full_test16(p + window, circle, threshold, scores + window) & (0xFFFFU << done);
-      while (nonzero != 0) {
-        corners[found++] =
-            static_cast<std::uint16_t>(window + static_cast<std::uint32_t>(__builtin_ctz(nonzero)));
-        nonzero &= nonzero - 1U;
-      }
+      found = append_corners(lanes, window, corners, found);
     }
     x = end;
   }
@@ -650,7 +649,9 @@ LCV_PIXEL_CLONES
 void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
                   std::uint16_t* __restrict patch) noexcept {
   constexpr std::int32_t kRadius = FastOrbExtractor::kPatchRadius;
-  constexpr std::int32_t kFirst = kRadius + 4;  // vertical column 0 is dx = -(R + 4)
+  static_assert(kSmoothRadius == 4, "the kernel below is [1 8 28 56 70 56 28 8 1]");
+  constexpr auto kSmooth = static_cast<std::int32_t>(kSmoothRadius);
+  constexpr std::int32_t kFirst = kRadius + kSmooth;  // vertical column 0 is dx = -(R + 4)
   // All vertical sums first, then the horizontal ones: a load of the second pass never waits for a
   // store it overlaps only in part (store-to-load forwarding).
   constexpr std::int32_t kColumns = 48;
@@ -661,17 +662,18 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
   // 16-bit lane overflows), exactly the direct weighted sum.
   for (int block = 0; block < 3; ++block) {
     const std::uint8_t* const column = centre - kFirst + 16 * block;
-    Words16 state[8] = {};
+    Words16 state[2 * kSmooth] = {};
     for (std::int32_t k = 0; k < 2 * kFirst + 1; ++k) {  // input rows dy = k - (R + 4)
       Words16 level = widen16(column + (k - kFirst) * stride);
-      for (int l = 0; l < 8; ++l) {
+      for (int l = 0; l < 2 * kSmooth; ++l) {
         const Words16 previous = state[l];
         state[l] = level;
         level += previous;
       }
-      if (k >= 8) {  // level 8 is output row dy = k - 8 - R
+      if (k >= 2 * kSmooth) {  // level 8 is output row dy = k - 8 - R
         const Words16 shifted = level >> 8;
-        std::memcpy(vertical + (k - 8) * kColumns + 16 * block, &shifted, sizeof(shifted));
+        std::memcpy(vertical + (k - 2 * kSmooth) * kColumns + 16 * block, &shifted,
+                    sizeof(shifted));
       }
     }
   }
@@ -679,7 +681,7 @@ void smooth_patch(const std::uint8_t* centre, std::ptrdiff_t stride,
     std::uint16_t* const out = patch + row * kPatchStride;
     for (int half = 0; half < 2; ++half) {
       // Output dx = -R + 16 half + lane: vertical column dx + R + 4.
-      const std::uint16_t* const v = vertical + row * kColumns + 4 + 16 * half;
+      const std::uint16_t* const v = vertical + row * kColumns + kSmooth + 16 * half;
       const Words16 sum = load16w(v - 4) + load16w(v + 4) + 8 * (load16w(v - 3) + load16w(v + 3)) +
                           28 * (load16w(v - 2) + load16w(v + 2)) +
                           56 * (load16w(v - 1) + load16w(v + 1)) + 70 * load16w(v);
@@ -806,13 +808,13 @@ std::uint32_t binary_angle_atan2(std::int64_t y, std::int64_t x) noexcept {
 
 void orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept {
   const OrbPatternPair* const table = learned_orb_pattern();
-  const std::int64_t full = 2 * FastOrbExtractor::kPatchRadius + 1;  // 31
+  constexpr std::int64_t full = 2 * FastOrbExtractor::kPatchRadius + 1;  // 31
   for (std::uint32_t i = 0; i < FastOrbExtractor::kDescriptorPairs; ++i) {
     if (patch_size >= full) {
       pairs[i] = table[i];
       continue;
     }
-    auto scale = [patch_size, full](std::int8_t v) {
+    auto scale = [patch_size](std::int8_t v) {
       return static_cast<std::int8_t>(divide_rounded(std::int64_t{v} * patch_size, full));
     };
     pairs[i] = OrbPatternPair{scale(table[i].px), scale(table[i].py), scale(table[i].qx),
@@ -899,42 +901,50 @@ Status FastOrbExtractor::init(const OrbOptions& options) {
   }
   const std::size_t level0 = std::size_t{max_width_} * max_height_;
   const std::size_t width = max_width_;
-  pyramid_.reset(new (std::nothrow) std::uint8_t[std::max<std::size_t>(1, pixels - level0)]());
-  row_work_.reset(new (std::nothrow) std::uint32_t[2U * width]());
-  resize_weights_.reset(new (std::nothrow) std::uint32_t[2U * width]());
-  resize_sources_.reset(new (std::nothrow) std::uint32_t[width / 8U + 1U]());
-  resize_masks_.reset(new (std::nothrow) std::uint8_t[4U * width + 32U]());
-  resize_x_.reset(new (std::nothrow) std::uint32_t[width]());
-  scores_.reset(new (std::nothrow) std::uint16_t[3U * width]());
-  corner_columns_.reset(new (std::nothrow) std::uint16_t[4U * width]());
-  column_cell_.reset(new (std::nothrow) std::uint16_t[width]());
-  heaps_.reset(new (std::nothrow) std::uint64_t[candidate_capacity_]());
-  heap_sizes_.reset(new (std::nothrow) std::uint16_t[std::size_t{levels_} * cells_]());
-  candidates_.reset(new (std::nothrow) Candidate[candidate_capacity_]());
-  order_.reset(new (std::nothrow) std::uint32_t[candidate_capacity_]());
-  sort_keys_.reset(new (std::nothrow) std::uint64_t[2U * std::size_t{candidate_capacity_}]());
-  sort_spare_.reset(new (std::nothrow) std::uint32_t[candidate_capacity_]());
-  taken_.reset(new (std::nothrow) std::uint8_t[candidate_capacity_]());
-  selected_.reset(new (std::nothrow) std::uint32_t[options.max_features]());
-  bins_.reset(new (std::nothrow) std::uint8_t[options.max_features]());
-  cell_counts_.reset(new (std::nothrow) std::uint32_t[cells_]());
-  rotated_.reset(new (std::nothrow) OrbPatternPair[std::size_t{kAngleBins} * kDescriptorPairs]());
-  pattern_offsets_.reset(new (std::nothrow)
-                             std::uint16_t[std::size_t{kAngleBins} * kDescriptorPairs * 2U]());
-  if (!pyramid_ || !row_work_ || !resize_weights_ || !resize_sources_ || !resize_masks_ ||
-      !resize_x_ || !scores_ || !column_cell_ || !heaps_ || !heap_sizes_ || !candidates_ ||
-      !order_ || !sort_keys_ || !sort_spare_ || !taken_ || !selected_ || !bins_ || !cell_counts_ ||
-      !rotated_ || !pattern_offsets_) {
+  // Per-level column tables (resize and grid columns), at each level's largest width.
+  std::size_t columns = 0;
+  for (std::uint32_t l = 0; l < levels_; ++l) {
+    column_offset_[l] = columns;
+    // Whole blocks of 8 columns, and one more: a level's 8-column blocks start at offset / 8.
+    columns += (level_size(max_width_, level_scale_[l]) + 7U) / 8U * 8U + 8U;
+  }
+  // Every buffer once, its bytes counted as it is allocated (storage_bytes()).
+  storage_bytes_ = 0;
+  bool allocated = true;
+  const auto allocate = [this, &allocated](auto& buffer, std::size_t count) {
+    using Element = std::remove_reference_t<decltype(buffer[0])>;
+    buffer.reset(new (std::nothrow) Element[count]());
+    allocated = allocated && buffer != nullptr;
+    storage_bytes_ += count * sizeof(Element);
+  };
+  allocate(pyramid_, std::max<std::size_t>(1, pixels - level0));
+  allocate(row_work_, 2U * width);
+  allocate(resize_x_, columns);
+  allocate(resize_weights_, 2U * columns);
+  allocate(resize_sources_, columns / 8U);
+  allocate(resize_masks_, 4U * columns);
+  allocate(column_cell_, columns);
+  allocate(scores_, 3U * width);
+  allocate(corner_columns_, 4U * width);
+  allocate(heaps_, candidate_capacity_);
+  allocate(heap_sizes_, std::size_t{levels_} * cells_);
+  allocate(candidates_, candidate_capacity_);
+  allocate(order_, candidate_capacity_);
+  allocate(sort_keys_, 2U * std::size_t{candidate_capacity_});
+  allocate(sort_spare_, candidate_capacity_);
+  allocate(taken_, candidate_capacity_);
+  allocate(selected_, options.max_features);
+  allocate(bins_, options.max_features);
+  allocate(cell_counts_, cells_);
+  allocate(rotated_, std::size_t{kAngleBins} * kDescriptorPairs);
+  allocate(pattern_offsets_, std::size_t{kAngleBins} * kDescriptorPairs * 2U);
+  if (!allocated) {
     return Status::error(StatusCode::kCapacityExceeded,
                          "FastOrbExtractor: cannot allocate the work buffers for %u x %u",
                          max_width_, max_height_);
   }
-  storage_bytes_ = (pixels - level0) + 2U * width * 4U + 2U * width * 4U + (width / 8U + 1U) * 4U +
-                   (4U * width + 32U) + width * 4U + 3U * width * 2U + 4U * width * 2U +
-                   width * 2U + candidate_capacity_ * 8U + std::size_t{levels_} * cells_ * 2U +
-                   candidate_capacity_ * sizeof(Candidate) + candidate_capacity_ * 25U +
-                   options.max_features * 5U + cells_ * 4U +
-                   std::size_t{kAngleBins} * kDescriptorPairs * (sizeof(OrbPatternPair) + 4U);
+  tables_width_ = 0;  // no column tables yet
+  tables_height_ = 0;
   // The pattern, and its rotations by k * 12 degrees (Q14, rounded to the nearest pixel).
   orb_pattern(options.patch_size, rotated_.get());
   for (std::uint32_t bin = 1; bin < kAngleBins; ++bin) {
@@ -1059,6 +1069,55 @@ FastOrbWork FastOrbExtractor::work_bound(std::uint32_t width, std::uint32_t heig
   return bound;
 }
 
+void FastOrbExtractor::build_column_tables(std::uint32_t usable_levels) noexcept {
+  for (std::uint32_t level = 0; level < usable_levels; ++level) {
+    const std::uint32_t width = geometry_[level].width;
+    const std::size_t offset = column_offset_[level];
+    // Grid column of each detection column.
+    const std::uint32_t region_width = width - 2U * border_;
+    for (std::uint32_t x = 0; x < region_width; ++x) {
+      column_cell_[offset + x] =
+          static_cast<std::uint16_t>(std::uint64_t{x} * options_.grid_columns / region_width);
+    }
+    vector_columns_[level] = 0;
+    if (level == 0) {
+      continue;
+    }
+    // Source column of each output column: (x + 1/2) * sw / w - 1/2 in 16.16 (>= 0 as sw >= w),
+    // its weights, and the blocks of 8 columns whose picks lie within 16 bytes of the row (a
+    // prefix; resize_horizontal).
+    const std::uint32_t source_width = geometry_[level - 1U].width;
+    std::uint32_t* const resize_x = resize_x_.get() + offset;
+    std::uint32_t* const weights = resize_weights_.get() + 2U * offset;
+    std::uint32_t* const sources = resize_sources_.get() + offset / 8U;
+    std::uint8_t* const masks = resize_masks_.get() + 4U * offset;
+    bool vector_prefix = true;
+    for (std::uint32_t x = 0; x < width; ++x) {
+      resize_x[x] = static_cast<std::uint32_t>(((std::int64_t{2} * x + 1) * source_width - width) *
+                                               65536 / (std::int64_t{2} * width));
+      const std::uint32_t wx = (resize_x[x] >> (16U - kResizeBits)) & (kResizeOne - 1U);
+      weights[x] = kResizeOne - wx;
+      weights[width + x] = wx;
+      if (vector_prefix && x % 8U == 7U) {
+        const std::uint32_t first = resize_x[x - 7U] >> 16U;
+        if ((resize_x[x] >> 16U) + 1U - first > 15U || first + 16U > source_width) {
+          vector_prefix = false;
+          continue;
+        }
+        sources[x / 8U] = first;
+        std::uint8_t* const mask = masks + 4U * (x - 7U);
+        for (std::uint32_t k = 0; k < 8U; ++k) {
+          mask[k] = static_cast<std::uint8_t>((resize_x[x - 7U + k] >> 16U) - first);
+          mask[8U + k] = 0;
+          mask[16U + k] = static_cast<std::uint8_t>(mask[k] + 1U);
+          mask[24U + k] = 0;
+        }
+        vector_columns_[level] = x + 1U;
+      }
+    }
+  }
+}
+
 void FastOrbExtractor::build_level(std::uint32_t level, const std::uint8_t* source,
                                    std::uint32_t source_width, std::uint32_t source_height,
                                    std::size_t source_stride) noexcept {
@@ -1066,43 +1125,18 @@ void FastOrbExtractor::build_level(std::uint32_t level, const std::uint8_t* sour
   const std::uint32_t width = geometry.width;
   const std::uint32_t height = geometry.height;
   std::uint8_t* const out = pyramid_.get() + (level_offset_[level] - level_offset_[1]);
-  // Source column of each output column: (x + 1/2) * sw / w - 1/2 in 16.16 (>= 0 as sw >= w),
-  // its weights, and the blocks of 8 columns whose picks lie within 16 bytes of the row (a prefix;
-  // resize_horizontal).
-  std::uint32_t* const weights = resize_weights_.get();
-  std::uint32_t vector_columns = 0;
-  bool vector_prefix = true;
-  for (std::uint32_t x = 0; x < width; ++x) {
-    resize_x_[x] = static_cast<std::uint32_t>(((std::int64_t{2} * x + 1) * source_width - width) *
-                                              65536 / (std::int64_t{2} * width));
-    const std::uint32_t wx = (resize_x_[x] >> (16U - kResizeBits)) & (kResizeOne - 1U);
-    weights[x] = kResizeOne - wx;
-    weights[width + x] = wx;
-    if (vector_prefix && x % 8U == 7U) {
-      const std::uint32_t first = resize_x_[x - 7U] >> 16U;
-      if ((resize_x_[x] >> 16U) + 1U - first > 15U || first + 16U > source_width) {
-        vector_prefix = false;
-        continue;
-      }
-      resize_sources_[x / 8U] = first;
-      std::uint8_t* const mask = resize_masks_.get() + 4U * (x - 7U);
-      for (std::uint32_t k = 0; k < 8U; ++k) {
-        mask[k] = static_cast<std::uint8_t>((resize_x_[x - 7U + k] >> 16U) - first);
-        mask[8U + k] = 0;
-        mask[16U + k] = static_cast<std::uint8_t>(mask[k] + 1U);
-        mask[24U + k] = 0;
-      }
-      vector_columns = x + 1U;
-    }
-  }
+  const std::size_t offset = column_offset_[level];
+  const std::uint32_t* const resize_x = resize_x_.get() + offset;
+  const std::uint32_t* const weights = resize_weights_.get() + 2U * offset;
+  const std::uint32_t* const sources = resize_sources_.get() + offset / 8U;
+  const std::uint8_t* const masks = resize_masks_.get() + 4U * offset;
   // Each output row blends the horizontal blends of source rows y0 and y1 = min(y0 + 1, sh - 1);
   // y0 never decreases, so the two last blended rows are kept.
   std::uint32_t* blended[2] = {row_work_.get(), row_work_.get() + width};
   std::int64_t blended_row[2] = {-1, -1};  // source row in blended[0] (upper), blended[1]
   auto blend = [&](std::uint32_t slot, std::uint32_t source_row) {
-    resize_horizontal(source + source_row * source_stride, source_width, resize_x_.get(), weights,
-                      resize_sources_.get(), resize_masks_.get(), vector_columns, width,
-                      blended[slot]);
+    resize_horizontal(source + source_row * source_stride, source_width, resize_x, weights, sources,
+                      masks, vector_columns_[level], width, blended[slot]);
     blended_row[slot] = source_row;
   };
   for (std::uint32_t y = 0; y < height; ++y) {
@@ -1139,9 +1173,7 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
   const auto stride = static_cast<std::ptrdiff_t>(geometry.stride);
   const std::uint32_t columns = options_.grid_columns;
   const std::uint32_t rows = options_.grid_rows;
-  for (std::uint32_t x = 0; x < region_width; ++x) {
-    column_cell_[x] = static_cast<std::uint16_t>(std::uint64_t{x} * columns / region_width);
-  }
+  const std::uint16_t* const column_cell = column_cell_.get() + column_offset_[level];
   std::uint16_t* const sizes = heap_sizes_.get() + std::size_t{level} * cells_;
   std::fill(sizes, sizes + cells_, std::uint16_t{0});
   std::uint64_t* const level_heaps = heaps_.get() + heap_offset_[level];
@@ -1240,7 +1272,7 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
           const std::uint32_t column = x + static_cast<std::uint32_t>(__builtin_ctz(maxima));
           maxima &= maxima - 1U;
           ++corners;
-          insert(cell_row + column_cell_[column - b],
+          insert(cell_row + column_cell[column - b],
                  (std::uint64_t{middle[column]} << 40U) | (std::uint64_t{row} << 20U) | column);
         }
       }
@@ -1263,7 +1295,7 @@ void FastOrbExtractor::detect_level(std::uint32_t level) noexcept {
       for (std::uint32_t k = 0; k < count; ++k) {
         const std::uint32_t x = maxima[k];
         ++corners;
-        insert(cell_row + column_cell_[x - b],
+        insert(cell_row + column_cell[x - b],
                (std::uint64_t{middle[x]} << 40U) | (std::uint64_t{row} << 20U) | x);
       }
     }
@@ -1499,9 +1531,18 @@ Status FastOrbExtractor::extract(const std::uint8_t* pixels, std::uint32_t width
     if (!geometry.usable) {
       break;
     }
+    usable_levels = l + 1U;
+  }
+  // The column tables depend on the image size only: built at the first call and after a change
+  // of size, not per frame.
+  if (width != tables_width_ || height != tables_height_) {
+    build_column_tables(usable_levels);
+    tables_width_ = width;
+    tables_height_ = height;
+  }
+  for (std::uint32_t l = 1; l < usable_levels; ++l) {
     const LevelGeometry& source = geometry_[l - 1U];
     build_level(l, source.pixels, source.width, source.height, source.stride);
-    usable_levels = l + 1U;
   }
   for (std::uint32_t l = 0; l < levels_; ++l) {
     if (l >= usable_levels) {

@@ -68,7 +68,7 @@
 // - init(options) allocates everything (pyramid levels 1.. for max_image_width x
 //   max_image_height, heaps, candidates, rotated patterns, one angle-bin byte per feature):
 //   storage_bytes() reports it, about W * H * (s^-2 + s^-4 + ...) bytes plus the heaps and
-//   candidates, 1.0 MB for 752x480 with 8 levels of 1.2.
+//   candidates and the per-level column tables, 1.06 MB for 752x480 with 8 levels of 1.2.
 // - last_feature_origin(), last_level() and last_smoothed_patch() read what the last extract()
 //   left (no allocation); the levels stay valid until the next extract() or init() (level 0 is
 //   the caller's image, as long as the caller keeps it).
@@ -80,7 +80,9 @@
 //     Harris evaluations <= candidate_capacity() (the sum of the heap capacities)
 //     descriptors <= max_features (one moment disc of ~709 pixels, the 9x9 binomial of a 31x31
 //                    patch and 512 samples each)
-//   plus the resize of every level (a fixed cost per pixel).
+//   plus the resize of every level (a fixed cost per pixel), and at the first call at an image
+//   size (or after a change of size) the column tables of the resize and the grid (a fixed cost
+//   per column of every level).
 // - Preconditions: CV_8UC1 image with width <= max_image_width, height <= max_image_height and
 //   at least 2 * border + 1 pixels per side; feature set capacity >= max_features. Otherwise
 //   extract() returns an error and leaves the set empty. Levels smaller than 2 * border + 1 are
@@ -225,6 +227,7 @@ class FastOrbExtractor {
 
   void build_level(std::uint32_t level, const std::uint8_t* source, std::uint32_t source_width,
                    std::uint32_t source_height, std::size_t source_stride) noexcept;
+  void build_column_tables(std::uint32_t usable_levels) noexcept;
   void detect_level(std::uint32_t level) noexcept;
   void score_level(std::uint32_t level) noexcept;
   void sort_candidates() noexcept;
@@ -243,20 +246,26 @@ class FastOrbExtractor {
   std::uint32_t max_height_ = 0;
   double level_scale_[kMaxLevels] = {};  // s^l
   std::uint32_t cell_capacity_[kMaxLevels] = {};
-  std::uint32_t heap_offset_[kMaxLevels] = {};  // first heap entry of the level
-  std::size_t level_offset_[kMaxLevels] = {};   // first pixel of the level in the buffers
+  std::uint32_t heap_offset_[kMaxLevels] = {};     // first heap entry of the level
+  std::size_t level_offset_[kMaxLevels] = {};      // first pixel of the level in the buffers
+  std::size_t column_offset_[kMaxLevels] = {};     // first column of the level in the tables
+  std::uint32_t vector_columns_[kMaxLevels] = {};  // resize: columns with vector picks
+  std::uint32_t tables_width_ = 0;                 // image size the column tables hold (0: none)
+  std::uint32_t tables_height_ = 0;
   LevelGeometry geometry_[kMaxLevels];
   std::uint32_t candidate_capacity_ = 0;
 
-  std::unique_ptr<std::uint8_t[]> pyramid_;          // levels 1..L-1
-  std::unique_ptr<std::uint32_t[]> row_work_;        // resize: horizontal blends of two rows
+  std::unique_ptr<std::uint8_t[]> pyramid_;    // levels 1..L-1
+  std::unique_ptr<std::uint32_t[]> row_work_;  // resize: horizontal blends of two rows
+  // Column tables per level (at column_offset_[level]), for the image size tables_width_ x
+  // tables_height_ (build_column_tables).
   std::unique_ptr<std::uint32_t[]> resize_x_;        // resize: source column (16.16 start)
   std::unique_ptr<std::uint32_t[]> resize_weights_;  // resize: 2048 - wx, then wx, per column
   std::unique_ptr<std::uint32_t[]> resize_sources_;  // resize: first source column of 8 columns
-  std::unique_ptr<std::uint8_t[]> resize_masks_;     // resize: byte picks of 8 columns (16 each)
+  std::unique_ptr<std::uint8_t[]> resize_masks_;     // resize: byte picks of 8 columns (32 each)
   std::unique_ptr<std::uint16_t[]> scores_;          // 3 rows of FAST scores
   std::unique_ptr<std::uint16_t[]> corner_columns_;  // 3 rows of corner columns, a row of maxima
-  std::unique_ptr<std::uint16_t[]> column_cell_;     // detection column -> grid column
+  std::unique_ptr<std::uint16_t[]> column_cell_;     // per level: detection column -> grid column
   std::unique_ptr<std::uint64_t[]> heaps_;           // all cells' heaps
   std::unique_ptr<std::uint16_t[]> heap_sizes_;      // per level and cell
   std::unique_ptr<Candidate[]> candidates_;
