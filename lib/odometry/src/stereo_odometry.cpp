@@ -22,22 +22,24 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 constexpr double kMinimumDepth = 0.05;
 constexpr std::uint32_t kSampleSize = 3;
 constexpr float kNoRightMatch = -1.0F;
+constexpr std::uint32_t kMaxSubpixelSearch = 16;
 
 // Sub-pixel disparity of the left pixel (x, y) around the integer disparity `initial`: the sum of
 // absolute differences of the (2 radius + 1)^2 patch at (x, y) in the left image against the right
-// image at disparities initial - 2 .. initial + 2, and a parabola through the smallest cost and its
-// two neighbours (offset clamped to half a pixel). Returns `fallback` when a patch leaves an image
-// or the minimum lies at the end of the search range. O(5 (2 radius + 1)^2), no allocation.
+// image at disparities initial - search .. initial + search, and a parabola through the smallest
+// cost and its two neighbours (offset clamped to half a pixel). Returns `fallback` when a patch
+// leaves an image or the minimum lies at the end of the search range.
+// O((2 search + 1) (2 radius + 1)^2), no allocation.
 double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long y, long initial,
-                        long radius, double fallback) noexcept {
-  constexpr long kSearch = 2;
+                        long radius, long search, double fallback) noexcept {
+  const long kSearch = search;
   const long width = left.cols;
   const long height = left.rows;
   if (y - radius < 0 || y + radius >= height || x - radius < 0 || x + radius >= width ||
       x - initial - kSearch - radius < 0 || x - initial + kSearch + radius >= width) {
     return fallback;
   }
-  long costs[2 * kSearch + 1];
+  long costs[2 * kMaxSubpixelSearch + 1];
   for (long k = -kSearch; k <= kSearch; ++k) {
     const long shift = initial + k;
     long cost = 0;
@@ -155,6 +157,11 @@ Status StereoOdometry::init(const StereoCameraModel& camera, const StereoOdometr
                          static_cast<double>(options.min_disparity),
                          static_cast<double>(options.max_disparity),
                          static_cast<double>(options.row_tolerance));
+  }
+  if (options.subpixel_search < 1 || options.subpixel_search > kMaxSubpixelSearch) {
+    return Status::error(StatusCode::kOutOfRange,
+                         "StereoOdometry: subpixel_search %u must be in [1, %u]",
+                         options.subpixel_search, kMaxSubpixelSearch);
   }
   if (options.ransac_iterations == 0 || options.min_inliers < kSampleSize ||
       !(options.inlier_threshold > 0.0)) {
@@ -274,6 +281,9 @@ void StereoOdometry::match_stereo(Frame& frame, const cv::Mat& left_image,
   const auto band = static_cast<long>(std::ceil(static_cast<double>(options_.row_tolerance)));
   frame.landmark_count = 0;
   frame.stereo_count = 0;
+  // With sub-pixel refinement a far point's keypoints may be 0 px apart (a keypoint of pyramid
+  // level l is a whole pixel of that level, 1.2^l px here); the refined disparity decides.
+  const float keypoint_min = options_.subpixel_radius > 0 ? 0.0F : options_.min_disparity;
   for (std::uint32_t i = 0; i < frame.left.count(); ++i) {
     frame.right_x[i] = kNoRightMatch;
     const Keypoint& left = left_points[i];
@@ -289,8 +299,8 @@ void StereoOdometry::match_stereo(Frame& frame, const cv::Mat& left_image,
       const std::uint32_t j = w.row_order[k];
       const Keypoint& right = right_points[j];
       const float disparity = left.x - right.x;
-      if (std::fabs(right.y - left.y) > options_.row_tolerance ||
-          disparity < options_.min_disparity || disparity > options_.max_disparity) {
+      if (std::fabs(right.y - left.y) > options_.row_tolerance || disparity < keypoint_min ||
+          disparity > options_.max_disparity) {
         continue;
       }
       const std::uint32_t distance = hamming_distance(left_descriptors[i], right_descriptors[j]);
@@ -315,7 +325,8 @@ void StereoOdometry::match_stereo(Frame& frame, const cv::Mat& left_image,
       disparity =
           refine_disparity(left_image, right_image, std::lround(static_cast<double>(left.x)),
                            std::lround(static_cast<double>(left.y)), std::lround(disparity),
-                           static_cast<long>(options_.subpixel_radius), disparity);
+                           static_cast<long>(options_.subpixel_radius),
+                           static_cast<long>(options_.subpixel_search), disparity);
       if (disparity < static_cast<double>(options_.min_disparity)) {
         continue;
       }

@@ -92,6 +92,11 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
   schema->add_integer<std::uint32_t>("odometry.subpixel_radius", &vo.subpixel_radius,
                                      d.odometry.subpixel_radius, 0, 8,
                                      "sub-pixel disparity: SAD patch radius (0 = off)");
+  schema->add_integer<std::uint32_t>("odometry.subpixel_search", &vo.subpixel_search,
+                                     d.odometry.subpixel_search, 1, 16,
+                                     "sub-pixel disparity: search +- px around the keypoints'");
+  schema->add_real("odometry.min_disparity_px", &vo.min_disparity, d.odometry.min_disparity, 1e-3F,
+                   100.0F, "smallest stereo disparity kept (px; it bounds the depth)");
   // Place recognition.
   schema->add_string("place_recognition.vocabulary", &c.vocabulary, "",
                      "vocabulary tree file (.lcvvoc, lcv_train_vocabulary)");

@@ -10,8 +10,9 @@
 //   2. Stereo: for each left feature the right features within row_tolerance of its row and with
 //      disparity in [min_disparity, max_disparity] (a row index built by counting sort); nearest
 //      by Hamming distance with a ratio test; the disparity refined to sub-pixel by patch SAD and
-//      a parabola (subpixel_radius). Triangulation: Z = f b / d, X = (u - c_x) Z / f,
-//      Y = (v - c_y) Z / f.
+//      a parabola (subpixel_radius, subpixel_search; with refinement on, keypoints 0 px apart
+//      are candidates and the refined disparity must reach min_disparity). Triangulation:
+//      Z = f b / d, X = (u - c_x) Z / f, Y = (v - c_y) Z / f.
 //   3. Temporal: the current left features against the previous frame's triangulated ones
 //      (HammingMatcher, ratio + mutual check), image displacement <= max_displacement.
 //   4. Motion: X_current = R X_previous + t. RANSAC: `ransac_iterations` samples of 3 matches from
@@ -92,20 +93,28 @@ struct StereoCameraModel {
 
 struct StereoOdometryOptions {
   OrbOptions features;
-  /// Stereo matches: |row difference| <= row_tolerance px, disparity in [min, max] px.
+  /// Stereo matches: |row difference| <= row_tolerance px, disparity in [min, max] px. The
+  /// minimum only keeps the depth finite (f b / 0.05 px = 1200 m for the Bumblebee2): far points
+  /// fix the rotation, and a cut at 1 px dropped the far points whose measured disparity was low
+  /// and kept those whose was high, so far points came out too near and the speed too low
+  /// (docs/vision.md "Stereo odometry: far points").
   float row_tolerance = 2.0F;
-  float min_disparity = 1.0F;
+  float min_disparity = 0.05F;
   float max_disparity = 160.0F;
   /// Stereo matching: ratio and largest Hamming distance (a row band has few candidates, so the
   /// ratio can be loose).
   float stereo_ratio = 0.9F;
   std::uint32_t stereo_max_distance = 64;
-  /// Sub-pixel disparity: SAD of a (2 r + 1)^2 patch over +-2 px of the feature match and a
-  /// parabola through the minimum (0 = off: the keypoints' disparity). Keypoint positions are
-  /// whole pixels at the finest pyramid level, and at a 12 cm baseline a far point has a few
-  /// pixels of disparity: rounding alone made depth, and so the speed, biased (measured on the
-  /// simulated campus: -6.4 % speed without, docs/vision.md).
+  /// Sub-pixel disparity: SAD of a (2 r + 1)^2 patch over +-subpixel_search px of the feature
+  /// match and a parabola through the minimum (subpixel_radius 0 = off: the keypoints'
+  /// disparity). Keypoint positions are whole pixels of their pyramid level, and at a 12 cm
+  /// baseline a far point has a few pixels of disparity: rounding alone made depth, and so the
+  /// speed, biased (measured on the simulated campus: -6.4 % speed without, docs/vision.md).
+  /// The search spans the keypoints' rounding: a level-l keypoint is a whole pixel of that level
+  /// (1.2^l px), so two of them can be 4 px off at level 7; +-2 px left the refinement at the
+  /// end of its range (no refinement) for many of them.
   std::uint32_t subpixel_radius = 3;
+  std::uint32_t subpixel_search = 4;  ///< [1, 16]
   /// Temporal matching (HammingMatcher).
   HammingMatchOptions temporal_matching = {0.8F, 64, true};
   /// Largest image displacement of a feature between consecutive frames, pixels.
