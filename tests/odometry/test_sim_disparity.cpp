@@ -121,8 +121,9 @@ DisparityFigures measure(const StereoOdometryOptions& options) {
 }
 
 // The shipped odometry options on the demo's campus drive: the refined disparity of the facade
-// points is within 0.45 px RMS of the truth (measured 0.36 over 600 frames; +-2 px of search gave
-// 0.58, the keypoints alone 0.79), with no bias above 0.05 px, and the far points are kept.
+// points is within 0.3 px RMS of the truth (measured 0.21 here and 0.25 over 600 frames; a 7x7
+// patch gave 0.31 here, +-2 px of search 0.57, the keypoints alone 0.79), with no bias above
+// 0.05 px, and the far points are kept.
 TEST(StereoOdometrySim, FacadeDisparityMatchesTheRenderedDepthAndFarPointsAreKept) {
   const DisparityFigures figures = measure(PipelineConfig{}.odometry);
   std::printf(
@@ -130,7 +131,7 @@ TEST(StereoOdometrySim, FacadeDisparityMatchesTheRenderedDepthAndFarPointsAreKep
       figures.points, figures.gross, figures.mean, figures.rms, figures.far);
   ASSERT_GT(figures.points, 100 * kFrames);
   EXPECT_LT(figures.gross, figures.points / 20);
-  EXPECT_LT(figures.rms, 0.45);
+  EXPECT_LT(figures.rms, 0.3);
   EXPECT_LT(std::fabs(figures.mean), 0.05);
   EXPECT_GT(figures.far, kFrames);
 }

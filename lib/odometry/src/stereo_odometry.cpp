@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <new>
 
@@ -40,6 +41,7 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long 
     return fallback;
   }
   long costs[2 * kMaxSubpixelSearch + 1];
+  const long side = 2 * radius + 1;
   for (long k = -kSearch; k <= kSearch; ++k) {
     const long shift = initial + k;
     long cost = 0;
@@ -47,9 +49,12 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long 
       const std::uint8_t* l = left.ptr<std::uint8_t>(static_cast<int>(y + dy)) + (x - radius);
       const std::uint8_t* r =
           right.ptr<std::uint8_t>(static_cast<int>(y + dy)) + (x - shift - radius);
-      for (long dx = 0; dx <= 2 * radius; ++dx) {
-        cost += std::labs(static_cast<long>(l[dx]) - static_cast<long>(r[dx]));
+      // Bytes to int and an int sum: the form GCC turns into psadbw / uabal.
+      int row = 0;
+      for (long dx = 0; dx < side; ++dx) {
+        row += std::abs(static_cast<int>(l[dx]) - static_cast<int>(r[dx]));
       }
+      cost += row;
     }
     costs[k + kSearch] = cost;
   }

@@ -90,7 +90,7 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                    d.odometry.max_displacement, 1.0F, 10000.0F,
                    "largest image motion of a feature between frames");
   schema->add_integer<std::uint32_t>("odometry.subpixel_radius", &vo.subpixel_radius,
-                                     d.odometry.subpixel_radius, 0, 8,
+                                     d.odometry.subpixel_radius, 0, 16,
                                      "sub-pixel disparity: SAD patch radius (0 = off)");
   schema->add_integer<std::uint32_t>("odometry.subpixel_search", &vo.subpixel_search,
                                      d.odometry.subpixel_search, 1, 16,

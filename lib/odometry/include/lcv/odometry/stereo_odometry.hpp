@@ -113,7 +113,11 @@ struct StereoOdometryOptions {
   /// The search spans the keypoints' rounding: a level-l keypoint is a whole pixel of that level
   /// (1.2^l px), so two of them can be 4 px off at level 7; +-2 px left the refinement at the
   /// end of its range (no refinement) for many of them.
-  std::uint32_t subpixel_radius = 3;
+  /// The patch is 17x17 (radius 8): on the simulated campus the facade disparity error fell
+  /// from 0.36 to 0.25 px RMS against a 7x7 patch and the drift from 0.79 % to 0.46 % (its images
+  /// are point-sampled, which rewards a large patch; a real camera's optics blur, and may do as
+  /// well with less: docs/vision.md "Far points").
+  std::uint32_t subpixel_radius = 8;
   std::uint32_t subpixel_search = 4;  ///< [1, 16]
   /// Temporal matching (HammingMatcher).
   HammingMatchOptions temporal_matching = {0.8F, 64, true};
