@@ -1353,7 +1353,8 @@ void FastOrbExtractor::sort_candidates() noexcept {
   // larger (score, row, column) key: an LSD radix sort (8-bit digits, stable) of the 54-bit key
   // (R + 2^49) * 16 + (15 - level) complemented (|R| < 2^49: a, b <= 49 * 255^2, so 25 a b < 2^48
   // and (a + b)^2 + 25 c^2 < 2^49), then each run of equal keys (equal R and level) by key.
-  // Deterministic, no comparison branches to mispredict, O(7 n + 7 * 256).
+  // Deterministic, no comparison branches to mispredict in the radix passes, O(7 n + 7 * 256)
+  // plus the runs' sorts.
   const std::uint32_t n = candidate_count_;
   const Candidate* const candidates = candidates_.get();
   constexpr std::int64_t kBias = std::int64_t{1} << 49;
@@ -1402,15 +1403,11 @@ void FastOrbExtractor::sort_candidates() noexcept {
     while (end < n && keys[end] == keys[first]) {
       ++end;
     }
-    for (std::uint32_t i = first + 1U; i < end; ++i) {  // insertion sort by key, decreasing
-      const std::uint32_t moving = indices[i];
-      std::uint32_t j = i;
-      while (j > first && candidates[indices[j - 1U]].key < candidates[moving].key) {
-        indices[j] = indices[j - 1U];
-        --j;
-      }
-      indices[j] = moving;
-    }
+    // By key, decreasing (keys are distinct within a run: one level, one (row, column) each), so
+    // the order is determined; O(k log k) even when a uniform texture makes a run long.
+    std::sort(indices + first, indices + end, [candidates](std::uint32_t a, std::uint32_t b) {
+      return candidates[a].key > candidates[b].key;
+    });
     first = end;
   }
 }

@@ -33,16 +33,15 @@ constexpr std::uint32_t kMaxSubpixelSearch = 16;
 // O((2 search + 1) (2 radius + 1)^2), no allocation.
 double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long y, long initial,
                         long radius, long search, double fallback) noexcept {
-  const long kSearch = search;
   const long width = left.cols;
   const long height = left.rows;
   if (y - radius < 0 || y + radius >= height || x - radius < 0 || x + radius >= width ||
-      x - initial - kSearch - radius < 0 || x - initial + kSearch + radius >= width) {
+      x - initial - search - radius < 0 || x - initial + search + radius >= width) {
     return fallback;
   }
   long costs[2 * kMaxSubpixelSearch + 1];
   const long side = 2 * radius + 1;
-  for (long k = -kSearch; k <= kSearch; ++k) {
+  for (long k = -search; k <= search; ++k) {
     const long shift = initial + k;
     long cost = 0;
     for (long dy = -radius; dy <= radius; ++dy) {
@@ -56,15 +55,15 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long 
       }
       cost += row;
     }
-    costs[k + kSearch] = cost;
+    costs[k + search] = cost;
   }
   long best = 0;
-  for (long k = 1; k <= 2 * kSearch; ++k) {
+  for (long k = 1; k <= 2 * search; ++k) {
     if (costs[k] < costs[best]) {
       best = k;
     }
   }
-  if (best == 0 || best == 2 * kSearch) {
+  if (best == 0 || best == 2 * search) {
     return fallback;
   }
   const auto before = static_cast<double>(costs[best - 1]);
@@ -73,7 +72,7 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long 
   const double curvature = before - 2.0 * at + after;
   double offset = curvature > 0.0 ? 0.5 * (before - after) / curvature : 0.0;
   offset = std::clamp(offset, -0.5, 0.5);
-  return static_cast<double>(initial + best - kSearch) + offset;
+  return static_cast<double>(initial + best - search) + offset;
 }
 
 // The exponential map of so(3) (Rodrigues' formula).

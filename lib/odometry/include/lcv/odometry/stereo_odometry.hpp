@@ -97,7 +97,7 @@ struct StereoOdometryOptions {
   /// minimum only keeps the depth finite (f b / 0.05 px = 1200 m for the Bumblebee2): far points
   /// fix the rotation, and a cut at 1 px dropped the far points whose measured disparity was low
   /// and kept those whose was high, so far points came out too near and the speed too low
-  /// (docs/vision.md "Stereo odometry: far points").
+  /// (docs/vision.md, "Far points").
   float row_tolerance = 2.0F;
   float min_disparity = 0.05F;
   float max_disparity = 160.0F;
