@@ -44,6 +44,30 @@ TEST(PipelineConfig, ReadsEveryStage) {
   EXPECT_DOUBLE_EQ(config.budget_ms[8], 40.0);
 }
 
+// A metric loop's translation sigma grows with its estimated translation (pipeline_config.hpp):
+// the defaults, and the two keys that set it.
+TEST(PipelineConfig, MetricLoopSigmaGrowsWithTheLoopsTranslation) {
+  PipelineConfig defaults;
+  ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\n", &defaults).ok());
+  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(defaults, SE2(0.0, 0.0, 0.4)), 0.1);
+  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(defaults, SE2(3.0, -4.0, 0.0)), 0.1 + 0.5 * 5.0);
+  EXPECT_LT(metric_loop_sigma_m(defaults, SE2(0.3, 0.0, 0.0)),
+            metric_loop_sigma_m(defaults, SE2(0.0, 1.5, 0.0)));
+  PipelineConfig fixed;
+  const Status status = load(
+      "%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nmap: {metric_loop_sigma_m: 0.3, "
+      "metric_loop_sigma_m_per_m: 0.0}\n",
+      &fixed);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(fixed, SE2(0.0, 0.0, 0.0)), 0.3);
+  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(fixed, SE2(2.0, 1.0, 0.0)), 0.3);
+  PipelineConfig negative;
+  EXPECT_FALSE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nmap: "
+                    "{metric_loop_sigma_m_per_m: -1.0}\n",
+                    &negative)
+                   .ok());
+}
+
 TEST(PipelineConfig, ErrorsNameTheKey) {
   {
     PipelineConfig config;

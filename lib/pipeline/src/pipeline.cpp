@@ -509,9 +509,9 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
         motion.translation = pose.translation;
         loop.has_pose = true;
         loop.match_in_query = planar_motion(motion);
-        map_index = online_map_.add_loop_pose(loop.query + frame_base_, loop.match + frame_base_,
-                                              loop.match_in_query, config.metric_loop_sigma_m,
-                                              config.metric_loop_sigma_rad);
+        map_index = online_map_.add_loop_pose(
+            loop.query + frame_base_, loop.match + frame_base_, loop.match_in_query,
+            metric_loop_sigma_m(config, loop.match_in_query), config.metric_loop_sigma_rad);
       } else {
         ++statistics_.loop_poses_failed;
       }
@@ -583,11 +583,11 @@ Status Pipeline::restore(const RestoredFrame* frames, std::uint32_t count, const
     }
     if (loop.map_index != LoopRecord::kNotInMap) {
       const std::size_t index = map.loop_count();
-      const bool added =
-          loop.has_pose
-              ? map.add_loop_pose(loop.query, loop.match, loop.match_in_query,
-                                  config.metric_loop_sigma_m, config.metric_loop_sigma_rad)
-              : map.add_loop(loop.query, loop.match);
+      const bool added = loop.has_pose
+                             ? map.add_loop_pose(loop.query, loop.match, loop.match_in_query,
+                                                 metric_loop_sigma_m(config, loop.match_in_query),
+                                                 config.metric_loop_sigma_rad)
+                             : map.add_loop(loop.query, loop.match);
       loop.map_index = added ? static_cast<std::uint32_t>(index) : LoopRecord::kNotInMap;
     }
     loops_[loop_count_++] = loop;

@@ -19,6 +19,11 @@ constexpr const char* kStageKeys[9] = {"budget.decode_ms",     "budget.rectify_m
 
 }  // namespace
 
+double metric_loop_sigma_m(const PipelineConfig& config, const SE2& match_in_query) noexcept {
+  return config.metric_loop_sigma_m +
+         config.metric_loop_sigma_m_per_m * match_in_query.translation().norm();
+}
+
 void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
   const PipelineConfig d;
   PipelineConfig& c = *config;
@@ -149,7 +154,10 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                                      d.loop_poses_per_frame, 0, 1000,
                                      "loop poses estimated per frame at most");
   schema->add_real("map.metric_loop_sigma_m", &c.metric_loop_sigma_m, d.metric_loop_sigma_m, 1e-3,
-                   100.0, "translation sigma of a metric loop (m)");
+                   100.0, "translation sigma of a metric loop at 0 m (m)");
+  schema->add_real("map.metric_loop_sigma_m_per_m", &c.metric_loop_sigma_m_per_m,
+                   d.metric_loop_sigma_m_per_m, 0.0, 100.0,
+                   "growth of that sigma per metre of the loop's estimated translation");
   schema->add_real("map.metric_loop_sigma_rad", &c.metric_loop_sigma_rad, d.metric_loop_sigma_rad,
                    1e-4, 3.0, "rotation sigma of a metric loop (rad)");
   schema->add_integer<std::uint32_t>("map.loop_pose_min_inliers", &c.loop_pose.min_inliers,

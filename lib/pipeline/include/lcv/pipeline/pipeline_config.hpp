@@ -86,7 +86,13 @@ struct PipelineConfig {
   bool metric_loops = true;
   /// Loop poses estimated per frame at most (the strongest loops first): a fixed budget.
   std::uint32_t loop_poses_per_frame = 2;
-  double metric_loop_sigma_m = 0.3;
+  /// Translation sigma of a metric loop edge: metric_loop_sigma_m + metric_loop_sigma_m_per_m x
+  /// the length of its estimated translation (metric_loop_sigma_m()). The loop poses' error grows
+  /// with the distance between the two frames (docs/demo_comparison.md, "Loop-pose noise"): far
+  /// points' depth errors move the reprojections of frame j in image i the more, the farther
+  /// apart the cameras are. Until 2026-12-18 a fixed 0.3 m.
+  double metric_loop_sigma_m = 0.1;
+  double metric_loop_sigma_m_per_m = 0.5;
   double metric_loop_sigma_rad = 0.03;
   LoopPoseOptions loop_pose;
   MainMapOptions map = [] {
@@ -107,6 +113,12 @@ struct PipelineConfig {
   /// Parses the enumerations and derives the stage options; an error names the key.
   [[nodiscard]] Status finalise();
 };
+
+/// The translation sigma (m) of a metric loop whose pose puts the match frame at `match_in_query`
+/// (the planar pose of the match in the query frame): the same for a live loop and for one
+/// restored from a checkpoint, which stores the pose.
+[[nodiscard]] double metric_loop_sigma_m(const PipelineConfig& config,
+                                         const SE2& match_in_query) noexcept;
 
 /// Declares every key of the configuration on `schema`, targeting `config`.
 void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config);
