@@ -4,7 +4,8 @@
 # and capacities at 320x240) through lcv_firmware_demo in its deterministic mode, with
 #   - resident memory sampled from /proc/PID/status every 2 s into OUT/rss.csv
 #     (seconds, VmRSS kB, frames logged so far), and required flat after the warm-up: the last
-#     sample exceeds the first sample at or after WARMUP_FRAMES frames by at most
+#     sample taken while frames were being processed (not the shutdown's: the final solve, the
+#     evaluation and the outputs come after the last frame, and are reported) exceeds the first sample at or after WARMUP_FRAMES frames by at most
 #     RSS_TOLERANCE_KB (default: 1 % of the peak, about 3.7 MB; a leak of 100 bytes a frame over
 #     the 35 000 frames after the warm-up is 3.5 MB). WARMUP_FRAMES (default 65000): every
 #     capacity of soak_sim.yaml has filled by then — the sampler's 60 000-frame trajectory and
@@ -77,19 +78,24 @@ samples=$(($(wc -l < "$out/rss.csv") - 1))
 warmup=${WARMUP_FRAMES:-65000}
 after_setup=$(nested "$report" rss_kb after_setup)
 peak=$(awk -F, 'NR > 1 && $2 > m {m = $2} END {print m}' "$out/rss.csv")
-last=$(awk -F, 'END {print $2}' "$out/rss.csv")
+# The criterion is the per-frame path's: the last sample taken while frames were still being
+# processed. After the last frame the demo runs the final map solve, the end-of-run evaluation and
+# writes its outputs; that sample (end) is reported, not judged.
+last=$(awk -F, -v n="$frames" 'NR > 1 && $3 < n {v = $2} END {print v}' "$out/rss.csv")
+end=$(awk -F, 'END {print $2}' "$out/rss.csv")
 # RSS every 10 000 frames, for the log.
 awk -F, 'NR > 1 && $3 >= next_at {printf "check_soak:   frame %6d: RSS %d kB\n", $3, $2; next_at += 10000}' \
   next_at=0 "$out/rss.csv"
 reference=$(awk -F, -v w="$warmup" 'NR > 1 && $3 >= w {print $2; exit}' "$out/rss.csv")
 if [ "$sanitized" = 1 ] || [ -z "$reference" ]; then
-  echo "check_soak: RSS kB after setup $after_setup, last $last, peak $peak ($samples samples);" \
+  echo "check_soak: RSS kB after setup $after_setup, last $last, end $end, peak $peak ($samples samples);" \
        "memory criterion not applied (sanitizer build, or fewer than $warmup frames)"
   exit 0
 fi
 tolerance=${RSS_TOLERANCE_KB:-$((peak / 100))}
-echo "check_soak: RSS kB after setup $after_setup, at frame $warmup $reference, last $last," \
-     "peak $peak ($samples samples; tolerance $tolerance)"
+echo "check_soak: RSS kB after setup $after_setup, at frame $warmup $reference, last while" \
+     "processing $last, at the end (final solve, evaluation, outputs) $end, peak $peak" \
+     "($samples samples; tolerance $tolerance)"
 [ $((last - reference)) -le "$tolerance" ] ||
   fail "resident memory grew by $((last - reference)) kB after the warm-up ($warmup frames)"
 echo "check_soak: PASS"

@@ -50,7 +50,7 @@ TEST(PipelineConfig, MetricLoopSigmaGrowsWithTheLoopsTranslation) {
   PipelineConfig defaults;
   ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\n", &defaults).ok());
   EXPECT_DOUBLE_EQ(metric_loop_sigma_m(defaults, SE2(0.0, 0.0, 0.4)), 0.1);
-  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(defaults, SE2(3.0, -4.0, 0.0)), 0.1 + 0.5 * 5.0);
+  EXPECT_DOUBLE_EQ(metric_loop_sigma_m(defaults, SE2(3.0, -4.0, 0.0)), 0.1 + 2.0 * 5.0);
   EXPECT_LT(metric_loop_sigma_m(defaults, SE2(0.3, 0.0, 0.0)),
             metric_loop_sigma_m(defaults, SE2(0.0, 1.5, 0.0)));
   PipelineConfig fixed;

@@ -92,7 +92,7 @@ struct PipelineConfig {
   /// points' depth errors move the reprojections of frame j in image i the more, the farther
   /// apart the cameras are. Until 2026-12-18 a fixed 0.3 m.
   double metric_loop_sigma_m = 0.1;
-  double metric_loop_sigma_m_per_m = 0.5;
+  double metric_loop_sigma_m_per_m = 2.0;
   double metric_loop_sigma_rad = 0.03;
   LoopPoseOptions loop_pose;
   MainMapOptions map = [] {
