@@ -92,6 +92,7 @@ if [ "$sanitized" = 1 ] || [ -z "$reference" ]; then
        "memory criterion not applied (sanitizer build, or fewer than $warmup frames)"
   exit 0
 fi
+[ -n "$last" ] || fail "no RSS sample was taken while frames were processed"
 tolerance=${RSS_TOLERANCE_KB:-$((peak / 100))}
 echo "check_soak: RSS kB after setup $after_setup, at frame $warmup $reference, last while" \
      "processing $last, at the end (final solve, evaluation, outputs) $end, peak $peak" \

@@ -175,6 +175,9 @@ write("config", "flow.yaml", b"%YAML:1.0\n---\ncamera: {width: 320, height: 240}
 write("config", "odometry.yaml",
       b"%YAML:1.0\n---\nodometry:\n  subpixel_radius: 8\n  subpixel_search: 4\n"
       b"  min_disparity_px: 0.05\n  max_translation_m: 2.0\n")
+write("config", "loop_sigma.yaml",
+      b"%YAML:1.0\n---\nmap:\n  metric_loop_sigma_m: 0.1\n  metric_loop_sigma_m_per_m: 2.0\n"
+      b"  metric_loop_sigma_rad: 0.03\n")
 
 # ---- writers: strings separated by 0xFF ---------------------------------------------------------
 write("writers", "plain", b"euroc_micro\xffreplay:/data/a,b\xffquote \" and \\ backslash")
