@@ -11,12 +11,14 @@
 //     PairVerifier precision / recall at TH = 8 on lcv_bench_verify's real pairs, and rtabmap
 //     retrieval recall@1 / @5 with a vocabulary trained in the same run on that extractor's
 //     descriptors of euroc_micro (the bundled vocabulary's shape).
-// Each image is extracted kPasses times (the times are per call). The `ms` figures are the calling
-// thread's CPU time (CLOCK_THREAD_CPUTIME_ID: on this shared machine preemption by other processes
-// is not the extractor's cost); the wall-clock figures are printed beside them (`wall_ms` keys).
-// Run pinned: `taskset -c 1 build/host/bin/lcv_bench_features`. Last line: one JSON object.
+// Each image is extracted kPasses times (the times are per call), by both extractors interleaved
+// call by call (the ratio of the two is measured in the same moments). The `ms` figures are the
+// calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID: on this shared machine preemption by other
+// processes is not the extractor's cost); the wall-clock figures are printed beside them (`wall_ms`
+// keys). Run pinned: `taskset -c 1 build/host/bin/lcv_bench_features`. Last line: one JSON object.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -48,6 +50,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kPasses = 3;
 constexpr int kCampusFrames = 100;
+constexpr std::uint64_t kVerifySeeds = 20;  // other RANSAC seeds for the verification spread
 constexpr int kVoFrames = 600;  // 240 m of the demo route: KITTI segments of 100 and 200 m
 
 struct StereoImages {
@@ -177,78 +180,113 @@ struct Result {
   double repeat_consecutive = 0.0;
 };
 
-Result run(const StereoImages& images, lcv::OrbImplementation implementation) {
-  Result result;
-  lcv::OrbOptions options;
-  options.implementation = implementation;
-  options.max_image_width = static_cast<std::uint32_t>(images.left[0].cols);
-  options.max_image_height = static_cast<std::uint32_t>(images.left[0].rows);
+// One extractor's state in an interleaved timing run.
+struct Timed {
   lcv::OrbExtractor extractor;
-  if (!extractor.init(options).ok()) {
-    std::fprintf(stderr, "extractor init failed\n");
-    return result;
-  }
-  const std::size_t frames = images.left.size();
-  std::vector<lcv::FeatureSet> left(frames);
-  std::vector<lcv::FeatureSet> right(frames);
-  for (std::size_t i = 0; i < frames; ++i) {
-    if (!left[i].init(options.max_features).ok() || !right[i].init(options.max_features).ok()) {
-      return result;
-    }
-  }
-  // Warm-up (OpenCV's vectors reach their size).
-  (void)extractor.extract(images.left[0], &left[0]);
+  std::vector<lcv::FeatureSet> left;
+  std::vector<lcv::FeatureSet> right;
   std::vector<double> ms;
   std::vector<double> wall_ms;
   std::uint64_t allocations = 0;
   std::uint64_t most_allocations = 0;
   std::uint64_t calls = 0;
   double features = 0.0;
-  for (int pass = 0; pass < kPasses; ++pass) {
-    for (std::size_t i = 0; i < frames; ++i) {
-      for (int side = 0; side < 2; ++side) {
-        const cv::Mat& image = side == 0 ? images.left[i] : images.right[i];
-        lcv::FeatureSet* set = side == 0 ? &left[i] : &right[i];
-        const lcv::test::AllocationGuard guard;
-        const Clock::time_point start = Clock::now();
-        const double cpu_start = thread_cpu_ms();
-        const lcv::Status status = extractor.extract(image, set);
-        const double cpu = thread_cpu_ms() - cpu_start;
-        const double elapsed =
-            std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-        if (!status.ok()) {
-          std::fprintf(stderr, "extract failed: %s\n", status.message());
-        }
-        allocations += guard.allocations();
-        most_allocations = std::max<std::uint64_t>(most_allocations, guard.allocations());
-        ++calls;
-        ms.push_back(cpu);
-        wall_ms.push_back(elapsed);
-        features += set->count();
-      }
+};
+
+bool init_timed(const StereoImages& images, lcv::OrbImplementation implementation, Timed* timed) {
+  lcv::OrbOptions options;
+  options.implementation = implementation;
+  options.max_image_width = static_cast<std::uint32_t>(images.left[0].cols);
+  options.max_image_height = static_cast<std::uint32_t>(images.left[0].rows);
+  if (!timed->extractor.init(options).ok()) {
+    std::fprintf(stderr, "extractor init failed\n");
+    return false;
+  }
+  const std::size_t frames = images.left.size();
+  timed->left.resize(frames);
+  timed->right.resize(frames);
+  for (std::size_t i = 0; i < frames; ++i) {
+    if (!timed->left[i].init(options.max_features).ok() ||
+        !timed->right[i].init(options.max_features).ok()) {
+      return false;
     }
   }
-  result.timing = summarise(ms);
-  result.wall = summarise(wall_ms);
-  result.allocations_per_call = static_cast<double>(allocations) / static_cast<double>(calls);
-  result.max_allocations = static_cast<double>(most_allocations);
-  result.features = features / static_cast<double>(calls);
+  // Warm-up (OpenCV's vectors reach their size).
+  (void)timed->extractor.extract(images.left[0], &timed->left[0]);
+  return true;
+}
+
+void time_one(const cv::Mat& image, lcv::FeatureSet* set, Timed* timed) {
+  const lcv::test::AllocationGuard guard;
+  const Clock::time_point start = Clock::now();
+  const double cpu_start = thread_cpu_ms();
+  const lcv::Status status = timed->extractor.extract(image, set);
+  const double cpu = thread_cpu_ms() - cpu_start;
+  const double elapsed = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  if (!status.ok()) {
+    std::fprintf(stderr, "extract failed: %s\n", status.message());
+  }
+  timed->allocations += guard.allocations();
+  timed->most_allocations = std::max<std::uint64_t>(timed->most_allocations, guard.allocations());
+  ++timed->calls;
+  timed->ms.push_back(cpu);
+  timed->wall_ms.push_back(elapsed);
+  timed->features += set->count();
+}
+
+Result summarise_timed(const Timed& timed) {
+  Result result;
+  result.timing = summarise(timed.ms);
+  result.wall = summarise(timed.wall_ms);
+  const double calls = static_cast<double>(std::max<std::uint64_t>(timed.calls, 1));
+  result.allocations_per_call = static_cast<double>(timed.allocations) / calls;
+  result.max_allocations = static_cast<double>(timed.most_allocations);
+  result.features = timed.features / calls;
   lcv::HammingMatcher matcher;
-  if (!matcher.init(options.max_features, lcv::HammingMatchOptions{}).ok()) {
+  const std::uint32_t max_features = lcv::OrbOptions{}.max_features;
+  if (!matcher.init(max_features, lcv::HammingMatchOptions{}).ok()) {
     return result;
   }
-  std::vector<lcv::DescriptorMatch> found(options.max_features);
+  std::vector<lcv::DescriptorMatch> found(max_features);
+  const std::size_t frames = timed.left.size();
   double stereo = 0.0;
   double consecutive = 0.0;
   for (std::size_t i = 0; i < frames; ++i) {
-    stereo += repeatability(left[i], right[i], &matcher, &found);
+    stereo += repeatability(timed.left[i], timed.right[i], &matcher, &found);
     if (i + 1 < frames) {
-      consecutive += repeatability(left[i], left[i + 1], &matcher, &found);
+      consecutive += repeatability(timed.left[i], timed.left[i + 1], &matcher, &found);
     }
   }
   result.repeat_stereo = stereo / static_cast<double>(frames);
   result.repeat_consecutive = consecutive / static_cast<double>(frames - 1);
   return result;
+}
+
+// Times both extractors on the same images, interleaved call by call (each image is extracted by
+// one and then at once by the other, the order alternating), so that the VM's speed drifting
+// during the run reaches both figures alike: the ratio of the two is measured in the same moments.
+bool run(const StereoImages& images, Result* own, Result* opencv) {
+  Timed timed[2];
+  if (!init_timed(images, lcv::OrbImplementation::kOwn, &timed[0]) ||
+      !init_timed(images, lcv::OrbImplementation::kOpenCv, &timed[1])) {
+    return false;
+  }
+  std::size_t call = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    for (std::size_t i = 0; i < images.left.size(); ++i) {
+      for (int side = 0; side < 2; ++side, ++call) {
+        const cv::Mat& image = side == 0 ? images.left[i] : images.right[i];
+        for (int k = 0; k < 2; ++k) {
+          const int which = (static_cast<int>(call % 2U) + k) % 2;
+          Timed* t = &timed[which];
+          time_one(image, side == 0 ? &t->left[i] : &t->right[i], t);
+        }
+      }
+    }
+  }
+  *own = summarise_timed(timed[0]);
+  *opencv = summarise_timed(timed[1]);
+  return true;
 }
 
 // The downstream effect of the features: the same stage with ours and with OpenCV's.
@@ -258,6 +296,14 @@ struct Downstream {
   double vo_valid_fraction = 0.0;
   double verify_precision = 0.0;
   double verify_recall = 0.0;
+  double verify_recall_seeds_mean = 0.0;  ///< over kVerifySeeds other RANSAC seeds
+  double verify_recall_seeds_sd = 0.0;
+  double verify_recall_seeds_min = 0.0;
+  double verify_recall_seeds_max = 0.0;
+  double verify_precision_seeds_mean = 0.0;
+  double verify_precision_seeds_sd = 0.0;
+  double verify_precision_oriented = 0.0;  ///< PairVerifierOptions::precision_oriented()
+  double verify_recall_oriented = 0.0;
   double retrieval_recall_at_1 = 0.0;
   double retrieval_recall_at_5 = 0.0;
 };
@@ -297,24 +343,69 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
     }
   }
   const std::vector<lcv::test::VerificationPair> pairs = lcv::test::verification_pairs(rtabmap);
-  lcv::PairVerifier verifier;
-  if (!verifier.init(&store, lcv::PairVerifierOptions{}).ok()) {
+  // Precision and recall at TH = 8 of one verifier configuration.
+  auto measure = [&](const lcv::PairVerifierOptions& options, double* precision, double* recall) {
+    lcv::PairVerifier verifier;
+    if (!verifier.init(&store, options).ok()) {
+      return false;
+    }
+    std::size_t true_positives = 0;
+    std::size_t false_positives = 0;
+    std::size_t positives = 0;
+    for (const lcv::test::VerificationPair& pair : pairs) {
+      const bool matched = verifier.verify(pair.query, pair.match).inliers >= 8;
+      positives += pair.loop ? 1U : 0U;
+      true_positives += matched && pair.loop ? 1U : 0U;
+      false_positives += matched && !pair.loop ? 1U : 0U;
+    }
+    const std::size_t accepted = true_positives + false_positives;
+    *precision =
+        accepted > 0 ? static_cast<double>(true_positives) / static_cast<double>(accepted) : 0.0;
+    *recall =
+        positives > 0 ? static_cast<double>(true_positives) / static_cast<double>(positives) : 0.0;
+    return true;
+  };
+  // The figures of the target: PairVerifierOptions{} as shipped (its RANSAC seed included).
+  if (!measure(lcv::PairVerifierOptions{}, &out->verify_precision, &out->verify_recall)) {
     return false;
   }
-  std::size_t true_positives = 0;
-  std::size_t false_positives = 0;
-  std::size_t positives = 0;
-  for (const lcv::test::VerificationPair& pair : pairs) {
-    const bool matched = verifier.verify(pair.query, pair.match).inliers >= 8;
-    positives += pair.loop ? 1U : 0U;
-    true_positives += matched && pair.loop ? 1U : 0U;
-    false_positives += matched && !pair.loop ? 1U : 0U;
+  // How much of a difference between two extractors one RANSAC seed can make: the same pairs
+  // with kVerifySeeds other seeds (a loop pair near TH = 8 passes with some seeds, not others).
+  std::vector<double> recalls;
+  std::vector<double> precisions;
+  for (std::uint64_t k = 1; k <= kVerifySeeds; ++k) {
+    lcv::PairVerifierOptions options;
+    options.seed = 0x9e3779b97f4a7c15ULL * k;
+    double precision = 0.0;
+    double recall = 0.0;
+    if (!measure(options, &precision, &recall)) {
+      return false;
+    }
+    recalls.push_back(recall);
+    precisions.push_back(precision);
   }
-  const std::size_t accepted = true_positives + false_positives;
-  out->verify_precision =
-      accepted > 0 ? static_cast<double>(true_positives) / static_cast<double>(accepted) : 0.0;
-  out->verify_recall =
-      positives > 0 ? static_cast<double>(true_positives) / static_cast<double>(positives) : 0.0;
+  auto mean_sd = [](const std::vector<double>& values, double* mean, double* sd) {
+    double sum = 0.0;
+    for (const double v : values) {
+      sum += v;
+    }
+    *mean = sum / static_cast<double>(values.size());
+    double squares = 0.0;
+    for (const double v : values) {
+      squares += (v - *mean) * (v - *mean);
+    }
+    *sd = values.size() > 1 ? std::sqrt(squares / static_cast<double>(values.size() - 1)) : 0.0;
+  };
+  mean_sd(recalls, &out->verify_recall_seeds_mean, &out->verify_recall_seeds_sd);
+  mean_sd(precisions, &out->verify_precision_seeds_mean, &out->verify_precision_seeds_sd);
+  out->verify_recall_seeds_min = *std::min_element(recalls.begin(), recalls.end());
+  out->verify_recall_seeds_max = *std::max_element(recalls.begin(), recalls.end());
+  // The precision-oriented setting (ratio test, tighter distance and Sampson threshold), whose
+  // inlier counts follow the true matches more closely.
+  if (!measure(lcv::PairVerifierOptions::precision_oriented(), &out->verify_precision_oriented,
+               &out->verify_recall_oriented)) {
+    return false;
+  }
   return true;
 }
 
@@ -443,12 +534,13 @@ void add_json(std::ostringstream* json, const char* suffix, const Result& own,
                 "\"repeatability_consecutive_ours%s\": %.3f, "
                 "\"repeatability_consecutive_opencv%s\": %.3f, \"ours_wall_ms_p50%s\": %.3f, "
                 "\"ours_wall_ms_p99%s\": %.3f, \"opencv_wall_ms_p50%s\": %.3f, "
-                "\"opencv_wall_ms_p99%s\": %.3f, ",
+                "\"opencv_wall_ms_p99%s\": %.3f, \"opencv_over_ours_ms_p99%s\": %.2f, ",
                 suffix, own.timing.p50, suffix, own.timing.p99, suffix, own.timing.max, suffix,
                 opencv.timing.p50, suffix, opencv.timing.p99, suffix, opencv.timing.max, suffix,
                 own.repeat_stereo, suffix, opencv.repeat_stereo, suffix, own.repeat_consecutive,
                 suffix, opencv.repeat_consecutive, suffix, own.wall.p50, suffix, own.wall.p99,
-                suffix, opencv.wall.p50, suffix, opencv.wall.p99);
+                suffix, opencv.wall.p50, suffix, opencv.wall.p99, suffix,
+                own.timing.p99 > 0.0 ? opencv.timing.p99 / own.timing.p99 : 0.0);
   *json << buffer;
 }
 
@@ -462,8 +554,11 @@ int main() {
   }
   std::printf("EuRoC: %zu stereo frames %dx%d, %d passes\n", euroc.left.size(), euroc.left[0].cols,
               euroc.left[0].rows, kPasses);
-  const Result own = run(euroc, lcv::OrbImplementation::kOwn);
-  const Result opencv = run(euroc, lcv::OrbImplementation::kOpenCv);
+  Result own;
+  Result opencv;
+  if (!run(euroc, &own, &opencv)) {
+    return 1;
+  }
   print("euroc", "own", own);
   print("euroc", "opencv", opencv);
   std::ostringstream json;
@@ -473,8 +568,11 @@ int main() {
   StereoImages campus;
   if (render_campus(&campus)) {
     std::printf("campus: %zu rendered stereo frames 640x480\n", campus.left.size());
-    const Result own_640 = run(campus, lcv::OrbImplementation::kOwn);
-    const Result opencv_640 = run(campus, lcv::OrbImplementation::kOpenCv);
+    Result own_640;
+    Result opencv_640;
+    if (!run(campus, &own_640, &opencv_640)) {
+      return 1;
+    }
     print("campus", "own", own_640);
     print("campus", "opencv", opencv_640);
     add_json(&json, "_640", own_640, opencv_640);
@@ -505,7 +603,26 @@ int main() {
         "precision %.4f recall %.4f | retrieval recall@1 %.3f @5 %.3f\n",
         name, kVoFrames, d->vo_drift_pct, d->vo_drift_deg_per_m, d->vo_valid_fraction,
         d->verify_precision, d->verify_recall, d->retrieval_recall_at_1, d->retrieval_recall_at_5);
+    std::printf(
+        "downstream %-6s verify over %d other RANSAC seeds: recall %.4f +- %.4f (min %.4f max "
+        "%.4f), precision %.4f +- %.4f | precision-oriented setting: precision %.4f recall %.4f\n",
+        name, static_cast<int>(kVerifySeeds), d->verify_recall_seeds_mean,
+        d->verify_recall_seeds_sd, d->verify_recall_seeds_min, d->verify_recall_seeds_max,
+        d->verify_precision_seeds_mean, d->verify_precision_seeds_sd, d->verify_precision_oriented,
+        d->verify_recall_oriented);
   }
+  char seeds[512];
+  std::snprintf(seeds, sizeof(seeds),
+                "\"verify_recall_seeds_mean_ours\": %.4f, \"verify_recall_seeds_mean_opencv\": "
+                "%.4f, \"verify_recall_seeds_sd_ours\": %.4f, \"verify_recall_seeds_sd_opencv\": "
+                "%.4f, \"verify_precision_oriented_ours\": %.4f, "
+                "\"verify_precision_oriented_opencv\": %.4f, \"verify_recall_oriented_ours\": "
+                "%.4f, \"verify_recall_oriented_opencv\": %.4f, ",
+                ours.verify_recall_seeds_mean, theirs.verify_recall_seeds_mean,
+                ours.verify_recall_seeds_sd, theirs.verify_recall_seeds_sd,
+                ours.verify_precision_oriented, theirs.verify_precision_oriented,
+                ours.verify_recall_oriented, theirs.verify_recall_oriented);
+  json << seeds;
   char buffer[1024];
   std::snprintf(buffer, sizeof(buffer),
                 "\"allocations_per_call\": %.1f, \"opencv_allocations_per_call\": %.1f, "
