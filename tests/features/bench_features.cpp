@@ -173,6 +173,9 @@ double thread_cpu_ms() {
 struct Result {
   Timing timing;
   Timing wall;
+  /// Per image the fastest of its kPasses extractions (the image's cost without the VM's
+  /// interruptions, which reach single calls), summarised over the images.
+  Timing best_pass;
   double allocations_per_call = 0.0;
   double max_allocations = 0.0;
   double features = 0.0;
@@ -237,6 +240,16 @@ void time_one(const cv::Mat& image, lcv::FeatureSet* set, Timed* timed) {
 Result summarise_timed(const Timed& timed) {
   Result result;
   result.timing = summarise(timed.ms);
+  // timed.ms is pass-major: pass p, image i, side s at p * images + 2 i + s.
+  const std::size_t images = 2 * timed.left.size();
+  if (images > 0 && timed.ms.size() == images * kPasses) {
+    std::vector<double> best(timed.ms.begin(),
+                             timed.ms.begin() + static_cast<std::ptrdiff_t>(images));
+    for (std::size_t k = images; k < timed.ms.size(); ++k) {
+      best[k % images] = std::min(best[k % images], timed.ms[k]);
+    }
+    result.best_pass = summarise(best);
+  }
   result.wall = summarise(timed.wall_ms);
   const double calls = static_cast<double>(std::max<std::uint64_t>(timed.calls, 1));
   result.allocations_per_call = static_cast<double>(timed.allocations) / calls;
@@ -516,11 +529,13 @@ bool vo_drift(lcv::OrbImplementation implementation, int frames, Downstream* out
 
 void print(const char* set, const char* name, const Result& r) {
   std::printf(
-      "%-7s %-7s cpu ms p50 %6.3f p99 %6.3f max %6.3f | wall ms p50 %6.3f p99 %6.3f max %6.3f | "
+      "%-7s %-7s cpu ms p50 %6.3f p99 %6.3f max %6.3f | best of passes p50 %6.3f max %6.3f | wall "
+      "ms p50 %6.3f p99 %6.3f max %6.3f | "
       "features %5.1f | allocations/call %6.1f (max %4.0f) | repeatability stereo %.3f "
       "consecutive %.3f\n",
-      set, name, r.timing.p50, r.timing.p99, r.timing.max, r.wall.p50, r.wall.p99, r.wall.max,
-      r.features, r.allocations_per_call, r.max_allocations, r.repeat_stereo, r.repeat_consecutive);
+      set, name, r.timing.p50, r.timing.p99, r.timing.max, r.best_pass.p50, r.best_pass.max,
+      r.wall.p50, r.wall.p99, r.wall.max, r.features, r.allocations_per_call, r.max_allocations,
+      r.repeat_stereo, r.repeat_consecutive);
 }
 
 void add_json(std::ostringstream* json, const char* suffix, const Result& own,
@@ -534,13 +549,15 @@ void add_json(std::ostringstream* json, const char* suffix, const Result& own,
                 "\"repeatability_consecutive_ours%s\": %.3f, "
                 "\"repeatability_consecutive_opencv%s\": %.3f, \"ours_wall_ms_p50%s\": %.3f, "
                 "\"ours_wall_ms_p99%s\": %.3f, \"opencv_wall_ms_p50%s\": %.3f, "
-                "\"opencv_wall_ms_p99%s\": %.3f, \"opencv_over_ours_ms_p99%s\": %.2f, ",
+                "\"opencv_wall_ms_p99%s\": %.3f, \"opencv_over_ours_ms_p99%s\": %.2f, "
+                "\"ours_image_ms_p50%s\": %.3f, \"ours_image_ms_max%s\": %.3f, ",
                 suffix, own.timing.p50, suffix, own.timing.p99, suffix, own.timing.max, suffix,
                 opencv.timing.p50, suffix, opencv.timing.p99, suffix, opencv.timing.max, suffix,
                 own.repeat_stereo, suffix, opencv.repeat_stereo, suffix, own.repeat_consecutive,
                 suffix, opencv.repeat_consecutive, suffix, own.wall.p50, suffix, own.wall.p99,
                 suffix, opencv.wall.p50, suffix, opencv.wall.p99, suffix,
-                own.timing.p99 > 0.0 ? opencv.timing.p99 / own.timing.p99 : 0.0);
+                own.timing.p99 > 0.0 ? opencv.timing.p99 / own.timing.p99 : 0.0, suffix,
+                own.best_pass.p50, suffix, own.best_pass.max);
   *json << buffer;
 }
 

@@ -174,7 +174,7 @@ write("config", "small.yaml",
 write("config", "flow.yaml", b"%YAML:1.0\n---\ncamera: {width: 320, height: 240}\n")
 write("config", "odometry.yaml",
       b"%YAML:1.0\n---\nodometry:\n  subpixel_radius: 8\n  subpixel_search: 4\n"
-      b"  min_disparity_px: 0.05\n  max_translation_m: 2.0\n")
+      b"  min_disparity_px: 0.05\n  max_translation_m: 2.0\n  subpixel_fit: equiangular\n")
 write("config", "loop_sigma.yaml",
       b"%YAML:1.0\n---\nmap:\n  metric_loop_sigma_m: 0.1\n  metric_loop_sigma_m_per_m: 2.0\n"
       b"  metric_loop_sigma_rad: 0.03\n")

@@ -147,5 +147,22 @@ TEST(StereoOdometrySim, ANarrowSubpixelSearchLeavesCoarseKeypointsUnrefined) {
   EXPECT_GT(figures.rms, shipped.rms * 1.3);
 }
 
+// The equiangular fit (StereoOdometryOptions::subpixel_fit) reads the SAD minimum with less error
+// than the parabola on the rendered facades (30 frames: 0.19 against 0.21 px RMS), with the same
+// points matched: the fit changes the offset, not which matches are kept.
+TEST(StereoOdometrySim, TheEquiangularFitLowersTheFacadeDisparityError) {
+  StereoOdometryOptions equiangular = PipelineConfig{}.odometry;
+  equiangular.subpixel_fit = SubpixelFit::kEquiangular;
+  const DisparityFigures parabola = measure(PipelineConfig{}.odometry);
+  const DisparityFigures figures = measure(equiangular);
+  std::printf("equiangular: rms %.4f px, mean %+.4f px against the parabola's %.4f px, %+.4f px\n",
+              figures.rms, figures.mean, parabola.rms, parabola.mean);
+  EXPECT_LT(figures.rms, parabola.rms);
+  EXPECT_LT(std::fabs(figures.mean), 0.05);
+  EXPECT_NEAR(static_cast<double>(figures.points + figures.gross),
+              static_cast<double>(parabola.points + parabola.gross),
+              0.02 * static_cast<double>(parabola.points));
+}
+
 }  // namespace
 }  // namespace lcv

@@ -68,6 +68,27 @@ TEST(PipelineConfig, MetricLoopSigmaGrowsWithTheLoopsTranslation) {
                    .ok());
 }
 
+// The stereo match's sub-pixel fit: the parabola by default, the equiangular fit by its key, and
+// an unknown value is an error naming the key.
+TEST(PipelineConfig, SubpixelFitIsParabolaUnlessSet) {
+  PipelineConfig defaults;
+  ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\n", &defaults).ok());
+  EXPECT_EQ(defaults.odometry.subpixel_fit, SubpixelFit::kParabola);
+  PipelineConfig equiangular;
+  ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nodometry: "
+                   "{subpixel_fit: equiangular}\n",
+                   &equiangular)
+                  .ok());
+  EXPECT_EQ(equiangular.odometry.subpixel_fit, SubpixelFit::kEquiangular);
+  PipelineConfig unknown;
+  const Status status = load(
+      "%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nodometry: {subpixel_fit: cubic}\n",
+      &unknown);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(std::string(status.message()).find("odometry.subpixel_fit"), std::string::npos)
+      << status.message();
+}
+
 TEST(PipelineConfig, ErrorsNameTheKey) {
   {
     PipelineConfig config;

@@ -27,12 +27,13 @@ constexpr std::uint32_t kMaxSubpixelSearch = 16;
 
 // Sub-pixel disparity of the left pixel (x, y) around the integer disparity `initial`: the sum of
 // absolute differences of the (2 radius + 1)^2 patch at (x, y) in the left image against the right
-// image at disparities initial - search .. initial + search, and a parabola through the smallest
-// cost and its two neighbours (offset clamped to half a pixel). Returns `fallback` when a patch
+// image at disparities initial - search .. initial + search, and a parabola (or two lines of
+// opposite slopes: `fit`) through the smallest cost and its two neighbours (offset clamped to
+// half a pixel). Returns `fallback` when a patch
 // leaves an image or the minimum lies at the end of the search range.
 // O((2 search + 1) (2 radius + 1)^2), no allocation.
 double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long y, long initial,
-                        long radius, long search, double fallback) noexcept {
+                        long radius, long search, SubpixelFit fit, double fallback) noexcept {
   const long width = left.cols;
   const long height = left.rows;
   if (y - radius < 0 || y + radius >= height || x - radius < 0 || x + radius >= width ||
@@ -69,8 +70,15 @@ double refine_disparity(const cv::Mat& left, const cv::Mat& right, long x, long 
   const auto before = static_cast<double>(costs[best - 1]);
   const auto at = static_cast<double>(costs[best]);
   const auto after = static_cast<double>(costs[best + 1]);
-  const double curvature = before - 2.0 * at + after;
-  double offset = curvature > 0.0 ? 0.5 * (before - after) / curvature : 0.0;
+  double offset = 0.0;
+  if (fit == SubpixelFit::kEquiangular) {
+    // The steeper side's slope is the slope of both lines.
+    const double rise = std::max(before, after) - at;
+    offset = rise > 0.0 ? 0.5 * (before - after) / rise : 0.0;
+  } else {
+    const double curvature = before - 2.0 * at + after;
+    offset = curvature > 0.0 ? 0.5 * (before - after) / curvature : 0.0;
+  }
   offset = std::clamp(offset, -0.5, 0.5);
   return static_cast<double>(initial + best - search) + offset;
 }
@@ -326,11 +334,11 @@ void StereoOdometry::match_stereo(Frame& frame, const cv::Mat& left_image,
     const Keypoint& right = right_points[best_index];
     double disparity = static_cast<double>(left.x - right.x);
     if (options_.subpixel_radius > 0) {
-      disparity =
-          refine_disparity(left_image, right_image, std::lround(static_cast<double>(left.x)),
-                           std::lround(static_cast<double>(left.y)), std::lround(disparity),
-                           static_cast<long>(options_.subpixel_radius),
-                           static_cast<long>(options_.subpixel_search), disparity);
+      disparity = refine_disparity(
+          left_image, right_image, std::lround(static_cast<double>(left.x)),
+          std::lround(static_cast<double>(left.y)), std::lround(disparity),
+          static_cast<long>(options_.subpixel_radius), static_cast<long>(options_.subpixel_search),
+          options_.subpixel_fit, disparity);
       if (disparity < static_cast<double>(options_.min_disparity)) {
         continue;
       }

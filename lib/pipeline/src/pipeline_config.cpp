@@ -100,6 +100,8 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
   schema->add_integer<std::uint32_t>("odometry.subpixel_search", &vo.subpixel_search,
                                      d.odometry.subpixel_search, 1, 16,
                                      "sub-pixel disparity: search +- px around the keypoints'");
+  schema->add_string("odometry.subpixel_fit", &c.odometry_subpixel_fit, d.odometry_subpixel_fit,
+                     "sub-pixel disparity: parabola or equiangular (docs/vision.md)");
   schema->add_real("odometry.min_disparity_px", &vo.min_disparity, d.odometry.min_disparity, 1e-3F,
                    100.0F, "smallest stereo disparity kept (px; it bounds the depth)");
   // Place recognition.
@@ -246,6 +248,14 @@ Status PipelineConfig::finalise() {
   }
   odometry.features.implementation =
       features_extractor == "own" ? OrbImplementation::kOwn : OrbImplementation::kOpenCv;
+  if (odometry_subpixel_fit != "parabola" && odometry_subpixel_fit != "equiangular") {
+    return Status::error(
+        StatusCode::kInvalidArgument,
+        "key 'odometry.subpixel_fit': unknown value '%s' (parabola or equiangular)",
+        odometry_subpixel_fit.c_str());
+  }
+  odometry.subpixel_fit =
+      odometry_subpixel_fit == "equiangular" ? SubpixelFit::kEquiangular : SubpixelFit::kParabola;
   if (calibration_euroc_left.empty() != calibration_euroc_right.empty()) {
     return Status::error(StatusCode::kInvalidArgument,
                          "keys 'calibration.euroc_left' and 'calibration.euroc_right' go together");

@@ -5,3 +5,4 @@ odometry:
   subpixel_search: 4
   min_disparity_px: 0.05
   max_translation_m: 2.0
+  subpixel_fit: equiangular

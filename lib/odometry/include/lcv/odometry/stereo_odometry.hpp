@@ -10,9 +10,9 @@
 //   2. Stereo: for each left feature the right features within row_tolerance of its row and with
 //      disparity in [min_disparity, max_disparity] (a row index built by counting sort); nearest
 //      by Hamming distance with a ratio test; the disparity refined to sub-pixel by patch SAD and
-//      a parabola (subpixel_radius, subpixel_search; with refinement on, keypoints 0 px apart
-//      are candidates and the refined disparity must reach min_disparity). Triangulation:
-//      Z = f b / d, X = (u - c_x) Z / f, Y = (v - c_y) Z / f.
+//      a parabola or equiangular fit (subpixel_radius, subpixel_search, subpixel_fit; with
+//      refinement on, keypoints 0 px apart are candidates and the refined disparity must reach
+//      min_disparity). Triangulation: Z = f b / d, X = (u - c_x) Z / f, Y = (v - c_y) Z / f.
 //   3. Temporal: the current left features against the previous frame's triangulated ones
 //      (HammingMatcher, ratio + mutual check), image displacement <= max_displacement.
 //   4. Motion: X_current = R X_previous + t. RANSAC: `ransac_iterations` samples of 3 matches from
@@ -91,6 +91,9 @@ struct StereoCameraModel {
   double baseline = 0.0;  ///< metres
 };
 
+/// How the stereo match's sub-pixel offset is read from the SAD costs (subpixel_fit below).
+enum class SubpixelFit : std::uint8_t { kParabola, kEquiangular };
+
 struct StereoOdometryOptions {
   OrbOptions features;
   /// Stereo matches: |row difference| <= row_tolerance px, disparity in [min, max] px. The
@@ -119,6 +122,14 @@ struct StereoOdometryOptions {
   /// well with less: docs/vision.md "Far points").
   std::uint32_t subpixel_radius = 8;
   std::uint32_t subpixel_search = 4;  ///< [1, 16]
+  /// The curve through the smallest SAD cost and its two neighbours. kParabola (the default);
+  /// kEquiangular: two lines of opposite slopes (M. Shimizu, M. Okutomi, "Precise sub-pixel
+  /// estimation on area-based matching", ICCV 2001: SAD grows linearly with a small shift, SSD
+  /// quadratically, so the parabola on SAD pulls the estimate towards whole pixels). On the
+  /// simulated campus the equiangular fit lowers the facade disparity error (0.21 -> 0.19 px RMS)
+  /// and the drift, but not the final map on two of three routes: not the default
+  /// (docs/vision.md "Far points", the sub-pixel fit).
+  SubpixelFit subpixel_fit = SubpixelFit::kParabola;
   /// Temporal matching (HammingMatcher).
   HammingMatchOptions temporal_matching = {0.8F, 64, true};
   /// Largest image displacement of a feature between consecutive frames, pixels.

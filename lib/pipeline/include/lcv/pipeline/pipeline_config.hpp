@@ -63,6 +63,8 @@ struct PipelineConfig {
     options.max_translation = 1.0;
     return options;
   }();
+  /// "parabola" or "equiangular"; finalise() sets odometry.subpixel_fit from it.
+  std::string odometry_subpixel_fit = "parabola";
   // Place recognition.
   std::string vocabulary;  ///< path of a .lcvvoc file
   DatabaseOptions database;
