@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -50,6 +51,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kPasses = 3;
 constexpr int kCampusFrames = 100;
+// The own extractor's OrbOptions::angle_bins (`--angle-bins N`; the default's otherwise).
+std::uint32_t g_angle_bins = lcv::OrbOptions{}.angle_bins;
 constexpr std::uint64_t kVerifySeeds = 20;  // other RANSAC seeds for the verification spread
 constexpr int kVoFrames = 600;  // 240 m of the demo route: KITTI segments of 100 and 200 m
 
@@ -199,6 +202,7 @@ struct Timed {
 bool init_timed(const StereoImages& images, lcv::OrbImplementation implementation, Timed* timed) {
   lcv::OrbOptions options;
   options.implementation = implementation;
+  options.angle_bins = g_angle_bins;
   options.max_image_width = static_cast<std::uint32_t>(images.left[0].cols);
   options.max_image_height = static_cast<std::uint32_t>(images.left[0].rows);
   if (!timed->extractor.init(options).ok()) {
@@ -324,6 +328,7 @@ struct Downstream {
 lcv::OrbOptions extractor_options(lcv::OrbImplementation implementation) {
   lcv::OrbOptions options;
   options.implementation = implementation;
+  options.angle_bins = g_angle_bins;
   return options;
 }
 
@@ -494,6 +499,7 @@ bool vo_drift(lcv::OrbImplementation implementation, int frames, Downstream* out
                                       model.center_x, model.center_y, model.baseline};
   lcv::StereoOdometryOptions options = lcv::PipelineConfig{}.odometry;
   options.features.implementation = implementation;
+  options.features.angle_bins = g_angle_bins;
   lcv::StereoOdometry odometry;
   if (!odometry.init(stereo, options).ok()) {
     return false;
@@ -563,7 +569,19 @@ void add_json(std::ostringstream* json, const char* suffix, const Result& own,
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--angle-bins" && i + 1 < argc) {
+      g_angle_bins = static_cast<std::uint32_t>(std::strtoul(argv[++i], nullptr, 10));
+    } else {
+      std::fprintf(stderr, "usage: lcv_bench_features [--angle-bins N]\n");
+      return 2;
+    }
+  }
+  if (g_angle_bins != lcv::OrbOptions{}.angle_bins) {
+    std::printf("own extractor: angle_bins %u\n", g_angle_bins);
+  }
   StereoImages euroc;
   if (!load_euroc(&euroc)) {
     std::fprintf(stderr, "euroc_micro not found under %s\n", LCV_DATA_DIR);

@@ -78,7 +78,7 @@ bool OrbPatchSet::add_feature(const FastOrbExtractor& extractor, std::uint32_t i
   for (std::size_t k = 0; k < points; ++k) {
     std::int32_t rx = 0;
     std::int32_t ry = 0;
-    rotate_orb_point(origin.angle_bin, point_x_[k], point_y_[k], &rx, &ry);
+    rotate_orb_point(origin.angle_bins, origin.angle_bin, point_x_[k], point_y_[k], &rx, &ry);
     if (rx < -kRadius || rx > kRadius || ry < -kRadius || ry > kRadius) {
       return false;
     }

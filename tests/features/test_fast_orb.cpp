@@ -181,13 +181,20 @@ TEST(FastOrb, LearnedPatternIsInsideTheDiscWithoutRepeatsAndScalesToSmallerPatch
 }
 
 TEST(FastOrb, RotatedPointsAreTheQ14RotationRounded) {
-  for (std::uint32_t bin = 0; bin < FastOrbExtractor::kAngleBins; ++bin) {
-    const double radians = bin * 12.0 * 3.14159265358979323846 / 180.0;
+  for (std::uint32_t bin = 0; bin < FastOrbExtractor::kMaxAngleBins; ++bin) {
+    const double radians = bin * 3.14159265358979323846 / 180.0;
     for (int y = -15; y <= 15; ++y) {
       for (int x = -15; x <= 15; ++x) {
         std::int32_t rx = 0;
         std::int32_t ry = 0;
-        rotate_orb_point(bin, x, y, &rx, &ry);
+        rotate_orb_point(FastOrbExtractor::kMaxAngleBins, bin, x, y, &rx, &ry);
+        if (bin % 12 == 0) {  // bin / 12 of the default 30 bins is the same rotation
+          std::int32_t coarse_x = 0;
+          std::int32_t coarse_y = 0;
+          rotate_orb_point(30, bin / 12, x, y, &coarse_x, &coarse_y);
+          ASSERT_EQ(coarse_x, rx);
+          ASSERT_EQ(coarse_y, ry);
+        }
         if (bin == 0) {
           ASSERT_EQ(rx, x);
           ASSERT_EQ(ry, y);
@@ -484,8 +491,10 @@ TEST(FastOrb, PyramidOrientationSmoothingAndDescriptorsEqualTheirDefinitions) {
         std::int32_t py = 0;
         std::int32_t qx = 0;
         std::int32_t qy = 0;
-        rotate_orb_point(origin.angle_bin, pattern[k].px, pattern[k].py, &px, &py);
-        rotate_orb_point(origin.angle_bin, pattern[k].qx, pattern[k].qy, &qx, &qy);
+        rotate_orb_point(origin.angle_bins, origin.angle_bin, pattern[k].px, pattern[k].py, &px,
+                         &py);
+        rotate_orb_point(origin.angle_bins, origin.angle_bin, pattern[k].qx, pattern[k].qy, &qx,
+                         &qy);
         const bool bit = smoothed_at(std::int64_t{origin.x} + px, std::int64_t{origin.y} + py) <
                          smoothed_at(std::int64_t{origin.x} + qx, std::int64_t{origin.y} + qy);
         expected[k / 8] = static_cast<std::uint8_t>(expected[k / 8] | (bit ? 1U << (k % 8) : 0U));
@@ -519,6 +528,62 @@ TEST(FastOrb, NoAllocationPerCallOnARealImage) {
               extractor.own()->storage_bytes());
   // Spread over the 8x6 grid (the image has untextured walls: OpenCV's bucketing covers 30).
   EXPECT_GE(extractor.last_full_cell_count(), 1U);
+}
+
+// OrbOptions::angle_bins: any divisor of 360 (others refused at init); the bins change which
+// rotation of the pattern describes a feature (the nearest of them to its orientation), nothing
+// else: the same keypoints, and 30 bins are the default's descriptors.
+TEST(FastOrb, AngleBinsPickTheNearestRotationAndChangeOnlyTheDescriptors) {
+  cv::Mat image;
+  if (!read_image(euroc_loop_image("left_img_0.pgm"), &image)) {
+    GTEST_SKIP() << "euroc_loop_pairs not found under " << LCV_DATA_DIR;
+  }
+  for (const std::uint32_t bad : {0U, 7U, 720U}) {
+    OrbOptions options = own_options();
+    options.angle_bins = bad;
+    FastOrbExtractor refused;
+    EXPECT_FALSE(refused.init(options).ok()) << bad;
+  }
+  FastOrbExtractor coarse;
+  FastOrbExtractor fine;
+  OrbOptions fine_options = own_options();
+  fine_options.angle_bins = 360;
+  ASSERT_TRUE(coarse.init(own_options()).ok());
+  ASSERT_TRUE(fine.init(fine_options).ok());
+  FeatureSet coarse_features;
+  FeatureSet fine_features;
+  ASSERT_TRUE(coarse_features.init(500).ok());
+  ASSERT_TRUE(fine_features.init(500).ok());
+  ASSERT_TRUE(coarse.extract(image, &coarse_features).ok());
+  ASSERT_TRUE(fine.extract(image, &fine_features).ok());
+  ASSERT_EQ(fine_features.count(), coarse_features.count());
+  std::uint32_t different = 0;
+  for (std::uint32_t i = 0; i < fine_features.count(); ++i) {
+    const Keypoint& a = coarse_features.keypoints()[i];
+    const Keypoint& b = fine_features.keypoints()[i];
+    ASSERT_EQ(a.x, b.x);
+    ASSERT_EQ(a.y, b.y);
+    ASSERT_EQ(a.angle, b.angle);
+    FastOrbFeatureOrigin origin;
+    ASSERT_TRUE(fine.last_feature_origin(i, &origin));
+    EXPECT_EQ(origin.angle_bins, 360U);
+    // The nearest whole degree of the orientation (an angle within 0.5 degree of the bin).
+    const double off =
+        std::fabs(std::remainder(static_cast<double>(b.angle) - origin.angle_bin, 360.0));
+    EXPECT_LE(off, 0.5 + 1e-3) << "feature " << i;
+    FastOrbFeatureOrigin coarse_origin;
+    ASSERT_TRUE(coarse.last_feature_origin(i, &coarse_origin));
+    EXPECT_EQ(coarse_origin.angle_bins, 30U);
+    EXPECT_LE(std::fabs(std::remainder(
+                  static_cast<double>(a.angle) - 12.0 * coarse_origin.angle_bin, 360.0)),
+              6.0 + 1e-3);
+    different += std::memcmp(coarse_features.descriptors()[i].words,
+                             fine_features.descriptors()[i].words, 32) != 0
+                     ? 1U
+                     : 0U;
+  }
+  // Most features lie off a multiple of 12 degrees by more than a degree: their descriptors move.
+  EXPECT_GT(different, fine_features.count() / 2);
 }
 
 TEST(FastOrb, PerCellBudgetIsRespectedAndWorkIsBoundedOnNoise) {

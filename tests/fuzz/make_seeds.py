@@ -172,6 +172,7 @@ write("config", "small.yaml",
       b"decoder:\n  bayer: rggb\nguided_sampling:\n  pairs_per_frame: 5\n"
       b"map:\n  max_loops: 1000\n")
 write("config", "flow.yaml", b"%YAML:1.0\n---\ncamera: {width: 320, height: 240}\n")
+write("config", "angle_bins.yaml", b"%YAML:1.0\n---\nfeatures:\n  angle_bins: 360\n")
 write("config", "odometry.yaml",
       b"%YAML:1.0\n---\nodometry:\n  subpixel_radius: 8\n  subpixel_search: 4\n"
       b"  min_disparity_px: 0.05\n  max_translation_m: 2.0\n  subpixel_fit: equiangular\n")

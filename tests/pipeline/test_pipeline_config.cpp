@@ -89,6 +89,26 @@ TEST(PipelineConfig, SubpixelFitIsParabolaUnlessSet) {
       << status.message();
 }
 
+// The own ORB's pattern rotations: 30 by default, any divisor of 360 by its key, others refused
+// with the key named.
+TEST(PipelineConfig, AngleBinsMustDivide360) {
+  PipelineConfig defaults;
+  ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\n", &defaults).ok());
+  EXPECT_EQ(defaults.odometry.features.angle_bins, 30U);
+  PipelineConfig fine;
+  ASSERT_TRUE(
+      load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nfeatures: {angle_bins: 360}\n",
+           &fine)
+          .ok());
+  EXPECT_EQ(fine.odometry.features.angle_bins, 360U);
+  PipelineConfig odd;
+  const Status status = load(
+      "%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nfeatures: {angle_bins: 7}\n", &odd);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(std::string(status.message()).find("features.angle_bins"), std::string::npos)
+      << status.message();
+}
+
 TEST(PipelineConfig, ErrorsNameTheKey) {
   {
     PipelineConfig config;

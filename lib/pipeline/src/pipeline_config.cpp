@@ -75,6 +75,8 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                    "ORB pyramid scale ratio");
   schema->add_integer<std::uint32_t>("features.fast_threshold", &orb.fast_threshold,
                                      od.fast_threshold, 1, 255, "FAST threshold (grey levels)");
+  schema->add_integer<std::uint32_t>("features.angle_bins", &orb.angle_bins, od.angle_bins, 1, 360,
+                                     "own ORB: pattern rotations (a divisor of 360)");
   // Odometry.
   StereoOdometryOptions& vo = c.odometry;
   schema->add_real("odometry.max_disparity", &vo.max_disparity, d.odometry.max_disparity, 1.0F,
@@ -101,7 +103,8 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
                                      d.odometry.subpixel_search, 1, 16,
                                      "sub-pixel disparity: search +- px around the keypoints'");
   schema->add_string("odometry.subpixel_fit", &c.odometry_subpixel_fit, d.odometry_subpixel_fit,
-                     "sub-pixel disparity: parabola or equiangular (docs/vision.md)");
+                     "sub-pixel disparity: parabola or equiangular (docs/vision.md)",
+                     {"parabola", "equiangular"});
   schema->add_real("odometry.min_disparity_px", &vo.min_disparity, d.odometry.min_disparity, 1e-3F,
                    100.0F, "smallest stereo disparity kept (px; it bounds the depth)");
   // Place recognition.
@@ -248,6 +251,11 @@ Status PipelineConfig::finalise() {
   }
   odometry.features.implementation =
       features_extractor == "own" ? OrbImplementation::kOwn : OrbImplementation::kOpenCv;
+  if (odometry.features.angle_bins == 0 || 360U % odometry.features.angle_bins != 0) {
+    return Status::error(StatusCode::kOutOfRange,
+                         "key 'features.angle_bins': %u does not divide 360",
+                         odometry.features.angle_bins);
+  }
   if (odometry_subpixel_fit != "parabola" && odometry_subpixel_fit != "equiangular") {
     return Status::error(
         StatusCode::kInvalidArgument,

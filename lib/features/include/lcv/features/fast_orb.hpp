@@ -47,8 +47,9 @@
 //      256 with truncation, the horizontal one kept as a 16-bit sum), computed on the feature's
 //      31x31 patch only (every pattern point lies in it; 500 patches are about 2.4x fewer pixels
 //      than the whole pyramid, and stay in L1; until 2026-12-18 every level was smoothed whole,
-//      with the same values), with the pattern rotated to the nearest of kAngleBins = 30 bins of 12
-//      degrees (tables rotated at init() with Q14 cos/sin constants, no libm: rotate_orb_point()).
+//      with the same values), with the pattern rotated to the nearest of OrbOptions::angle_bins
+//      bins (30 of 12 degrees by default; any divisor of 360) (tables rotated at init() with Q14
+//      cos/sin constants of whole degrees, no libm: rotate_orb_point()).
 //      The pattern is lcv's own, learned (rBRIEF, ORB section 4.3) by lcv's tool
 //      lcv_learn_orb_pattern on oriented patches of this extractor's own features on EuRoC and
 //      rendered campus frames, and committed as a table (src/orb_pattern_table.cpp, whose header
@@ -128,18 +129,20 @@ void orb_pattern(std::uint32_t patch_size, OrbPatternPair* pairs) noexcept;
 /// The committed table itself (kDescriptorPairs pairs, patch size 31, unrotated).
 [[nodiscard]] const OrbPatternPair* learned_orb_pattern() noexcept;
 
-/// (x, y) rotated by bin * 12 degrees (bin < kAngleBins) as init() rotates the pattern: Q14 cos and
-/// sin constants, each coordinate rounded half away from zero. Bin 0 is the identity.
-void rotate_orb_point(std::uint32_t bin, std::int32_t x, std::int32_t y, std::int32_t* rotated_x,
-                      std::int32_t* rotated_y) noexcept;
+/// (x, y) rotated by bin * 360 / bins degrees (bin < bins, bins a divisor of 360) as init()
+/// rotates the pattern: Q14 cos and sin constants of whole degrees, each coordinate rounded half
+/// away from zero. Bin 0 is the identity.
+void rotate_orb_point(std::uint32_t bins, std::uint32_t bin, std::int32_t x, std::int32_t y,
+                      std::int32_t* rotated_x, std::int32_t* rotated_y) noexcept;
 
 /// Where a feature of the last extract() call was described
 /// (FastOrbExtractor::last_feature_origin).
 struct FastOrbFeatureOrigin {
   std::uint32_t level = 0;
-  std::uint32_t x = 0;          ///< column at its level
-  std::uint32_t y = 0;          ///< row at its level
-  std::uint32_t angle_bin = 0;  ///< the pattern rotation used, in [0, kAngleBins)
+  std::uint32_t x = 0;           ///< column at its level
+  std::uint32_t y = 0;           ///< row at its level
+  std::uint32_t angle_bin = 0;   ///< the pattern rotation used, in [0, angle_bins)
+  std::uint32_t angle_bins = 0;  ///< the extractor's OrbOptions::angle_bins
 };
 
 /// Own atan2 in integers: the angle of (x, y) as a binary angle, 2^16 = one turn, in [0, 2^16),
@@ -149,7 +152,8 @@ struct FastOrbFeatureOrigin {
 class FastOrbExtractor {
  public:
   static constexpr std::uint32_t kDescriptorPairs = 256;
-  static constexpr std::uint32_t kAngleBins = 30;   ///< 12 degrees each
+  /// OrbOptions::angle_bins at most (1 degree each); it must divide this.
+  static constexpr std::uint32_t kMaxAngleBins = 360;
   static constexpr std::int32_t kPatchRadius = 15;  ///< orientation disc and pattern disc
   static constexpr std::uint32_t kPatchSide = 2 * kPatchRadius + 1;  ///< last_smoothed_patch()
   /// Smallest border: pattern disc (15) + rounding of the rotation (1) + smoothing (4) + 1.
@@ -274,11 +278,12 @@ class FastOrbExtractor {
   std::unique_ptr<std::uint32_t[]> sort_spare_;  // radix sort: spare indices
   std::unique_ptr<std::uint8_t[]> taken_;
   std::unique_ptr<std::uint32_t[]> selected_;  // candidate indices of the output
-  std::unique_ptr<std::uint8_t[]> bins_;       // angle bin of each output feature
+  std::unique_ptr<std::uint16_t[]> bins_;      // angle bin of each output feature
   std::unique_ptr<std::uint32_t[]> cell_counts_;
-  std::unique_ptr<OrbPatternPair[]> rotated_;            // kAngleBins x kDescriptorPairs
+  std::unique_ptr<OrbPatternPair[]> rotated_;            // angle_bins_ x kDescriptorPairs
   std::unique_ptr<std::uint16_t[]> pattern_offsets_;     // p, q offsets in the smoothed patch
   std::uint16_t disc_masks_[kPatchRadius + 1][32] = {};  // disc lanes of dx = -15..16 per |dy|
+  std::uint32_t angle_bins_ = 30;
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;

@@ -34,6 +34,10 @@ struct OrbOptions {
   std::uint32_t patch_size = 31;
   /// FAST threshold on grey-level differences (OpenCV's default 20).
   std::uint32_t fast_threshold = 20;
+  /// Own extractor: the steered pattern is rotated to the nearest of this many orientations (a
+  /// divisor of 360; 30 = 12 degrees, the default). More bins cost 2 kB of tables each at init()
+  /// and nothing per call (cv::ORB rotates its pattern exactly and ignores this).
+  std::uint32_t angle_bins = 30;
   /// Largest image the own extractor accepts: its pyramid buffers are sized for it at init().
   std::uint32_t max_image_width = 752;
   std::uint32_t max_image_height = 480;
