@@ -240,10 +240,10 @@ TEST(FastOrb, SameImageGivesIdenticalFeaturesAndTheGoldenDigest) {
   // (lib/features/src/orb_pattern_table.cpp): after regenerating the table, run this test and
   // commit the printed digest (0xd273995cfe658370 with the former random G II pattern,
   // 0x915f5975bb996974 with the pattern learned on the per-level selection's features, before
-  // 2026-12-18).
+  // 2026-12-18; 0x02c4d9a8b889c473 with 30 angle bins, before the default became 120).
   const std::uint64_t hash = digest(a);
   std::printf("features %u, digest %016llx\n", a.count(), static_cast<unsigned long long>(hash));
-  EXPECT_EQ(hash, 0x02c4d9a8b889c473ULL);
+  EXPECT_EQ(hash, 0x8859cdaf09c122b7ULL);
 }
 
 // The column tables (resize, grid) are built for an image size and rebuilt when it changes:
@@ -362,14 +362,15 @@ TEST(FastOrb, DetectionEqualsTheScalarDefinitionOnDenseAndSparseImages) {
   // The features of noise on the full pyramid (every block dense: the vectorised full test and
   // suppression throughout). The vectorised detection gave the scalar-only code's digest
   // (0x919a6c689442c8e9, per-level selection) bit for bit; this value is the cross-level
-  // selection's (2026-12-18), the same on every target.
+  // selection's with 120 angle bins (2026-12-18; 0x36f859faf69d3f65 with 30), the same on every
+  // target.
   FastOrbExtractor full;
   ASSERT_TRUE(full.init(own_options(640, 480)).ok());
   ASSERT_TRUE(full.extract(noise_image(640, 480), &features).ok());
   const std::uint64_t hash = digest(features);
   std::printf("noise: features %u, digest %016llx\n", features.count(),
               static_cast<unsigned long long>(hash));
-  EXPECT_EQ(hash, 0x36f859faf69d3f65ULL);
+  EXPECT_EQ(hash, 0xb154c5e91d3deba2ULL);
 }
 
 // The pyramid, the orientations, the smoothed patches and the descriptors by their definitions,
@@ -532,7 +533,7 @@ TEST(FastOrb, NoAllocationPerCallOnARealImage) {
 
 // OrbOptions::angle_bins: any divisor of 360 (others refused at init); the bins change which
 // rotation of the pattern describes a feature (the nearest of them to its orientation), nothing
-// else: the same keypoints, and 30 bins are the default's descriptors.
+// else: the same keypoints.
 TEST(FastOrb, AngleBinsPickTheNearestRotationAndChangeOnlyTheDescriptors) {
   cv::Mat image;
   if (!read_image(euroc_loop_image("left_img_0.pgm"), &image)) {
@@ -546,9 +547,11 @@ TEST(FastOrb, AngleBinsPickTheNearestRotationAndChangeOnlyTheDescriptors) {
   }
   FastOrbExtractor coarse;
   FastOrbExtractor fine;
+  OrbOptions coarse_options = own_options();
+  coarse_options.angle_bins = 30;
   OrbOptions fine_options = own_options();
   fine_options.angle_bins = 360;
-  ASSERT_TRUE(coarse.init(own_options()).ok());
+  ASSERT_TRUE(coarse.init(coarse_options).ok());
   ASSERT_TRUE(fine.init(fine_options).ok());
   FeatureSet coarse_features;
   FeatureSet fine_features;

@@ -89,12 +89,12 @@ TEST(PipelineConfig, SubpixelFitIsParabolaUnlessSet) {
       << status.message();
 }
 
-// The own ORB's pattern rotations: 30 by default, any divisor of 360 by its key, others refused
+// The own ORB's pattern rotations: 120 by default, any divisor of 360 by its key, others refused
 // with the key named.
 TEST(PipelineConfig, AngleBinsMustDivide360) {
   PipelineConfig defaults;
   ASSERT_TRUE(load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\n", &defaults).ok());
-  EXPECT_EQ(defaults.odometry.features.angle_bins, 30U);
+  EXPECT_EQ(defaults.odometry.features.angle_bins, 120U);
   PipelineConfig fine;
   ASSERT_TRUE(
       load("%YAML:1.0\nplace_recognition: {vocabulary: v.lcvvoc}\nfeatures: {angle_bins: 360}\n",

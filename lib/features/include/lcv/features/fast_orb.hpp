@@ -48,8 +48,9 @@
 //      31x31 patch only (every pattern point lies in it; 500 patches are about 2.4x fewer pixels
 //      than the whole pyramid, and stay in L1; until 2026-12-18 every level was smoothed whole,
 //      with the same values), with the pattern rotated to the nearest of OrbOptions::angle_bins
-//      bins (30 of 12 degrees by default; any divisor of 360) (tables rotated at init() with Q14
-//      cos/sin constants of whole degrees, no libm: rotate_orb_point()).
+//      bins (120 of 3 degrees by default, 30 of 12 until 2026-12-18; any divisor of 360) (tables
+//      rotated at init() with Q14 cos/sin constants of whole degrees, no libm:
+//      rotate_orb_point()).
 //      The pattern is lcv's own, learned (rBRIEF, ORB section 4.3) by lcv's tool
 //      lcv_learn_orb_pattern on oriented patches of this extractor's own features on EuRoC and
 //      rendered campus frames, and committed as a table (src/orb_pattern_table.cpp, whose header
@@ -283,7 +284,7 @@ class FastOrbExtractor {
   std::unique_ptr<OrbPatternPair[]> rotated_;            // angle_bins_ x kDescriptorPairs
   std::unique_ptr<std::uint16_t[]> pattern_offsets_;     // p, q offsets in the smoothed patch
   std::uint16_t disc_masks_[kPatchRadius + 1][32] = {};  // disc lanes of dx = -15..16 per |dy|
-  std::uint32_t angle_bins_ = 30;
+  std::uint32_t angle_bins_ = 120;
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;

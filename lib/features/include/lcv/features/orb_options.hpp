@@ -35,9 +35,12 @@ struct OrbOptions {
   /// FAST threshold on grey-level differences (OpenCV's default 20).
   std::uint32_t fast_threshold = 20;
   /// Own extractor: the steered pattern is rotated to the nearest of this many orientations (a
-  /// divisor of 360; 30 = 12 degrees, the default). More bins cost 2 kB of tables each at init()
-  /// and nothing per call (cv::ORB rotates its pattern exactly and ignores this).
-  std::uint32_t angle_bins = 30;
+  /// divisor of 360). 120 (3 degrees, the default since 2026-12-18; 30 of 12 degrees before): the
+  /// coarsest bins whose steering error, half a bin at the pattern's radius of 15 px, stays below
+  /// the half pixel to which every rotated point is rounded anyway (15 x 1.5 degrees = 0.39 px;
+  /// docs/vision.md "Angle bins"). Each bin costs 2 kB of tables at init() and nothing per call
+  /// (cv::ORB rotates its pattern exactly and ignores this).
+  std::uint32_t angle_bins = 120;
   /// Largest image the own extractor accepts: its pyramid buffers are sized for it at init().
   std::uint32_t max_image_width = 752;
   std::uint32_t max_image_height = 480;
