@@ -11,20 +11,11 @@ separates a per-frame bias from the random walk that ATE figures mix with it.
 (docs/vision.md, "The sub-pixel fit", was produced with it.)
 """
 import math
+import os
 import sys
 
-
-def load(path):
-    poses = []
-    with open(path) as f:
-        for line in f:
-            if line.startswith('#') or not line.strip():
-                continue
-            v = [float(x) for x in line.split()]
-            qx, qy, qz, qw = v[4:8]
-            yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-            poses.append((v[1], v[2], yaw))
-    return poses
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from analyse_demo import load_tum as load  # noqa: E402  (planar: yaw = 2 atan2(qz, qw))
 
 
 def mean_sd(values):
