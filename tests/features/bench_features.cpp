@@ -32,6 +32,7 @@
 #include "allocation_guard.hpp"
 #include "lcv/capture/pgm.hpp"
 #include "lcv/evaluation/metrics.hpp"
+#include "lcv/features/fast_orb.hpp"
 #include "lcv/features/frame_store.hpp"
 #include "lcv/features/hamming_matcher.hpp"
 #include "lcv/features/orb_extractor.hpp"
@@ -199,10 +200,16 @@ struct Timed {
   double features = 0.0;
 };
 
-bool init_timed(const StereoImages& images, lcv::OrbImplementation implementation, Timed* timed) {
+// The options every part of the bench gives an extractor (the defaults, and `--angle-bins`).
+lcv::OrbOptions extractor_options(lcv::OrbImplementation implementation) {
   lcv::OrbOptions options;
   options.implementation = implementation;
   options.angle_bins = g_angle_bins;
+  return options;
+}
+
+bool init_timed(const StereoImages& images, lcv::OrbImplementation implementation, Timed* timed) {
+  lcv::OrbOptions options = extractor_options(implementation);
   options.max_image_width = static_cast<std::uint32_t>(images.left[0].cols);
   options.max_image_height = static_cast<std::uint32_t>(images.left[0].rows);
   if (!timed->extractor.init(options).ok()) {
@@ -321,16 +328,11 @@ struct Downstream {
   double verify_precision_seeds_sd = 0.0;
   double verify_precision_oriented = 0.0;  ///< PairVerifierOptions::precision_oriented()
   double verify_recall_oriented = 0.0;
+  double loop_inliers_seeds_mean = 0.0;     ///< inliers per loop pair, over the kVerifySeeds runs
+  double loop_inliers_oriented_mean = 0.0;  ///< the same in the precision-oriented setting
   double retrieval_recall_at_1 = 0.0;
   double retrieval_recall_at_5 = 0.0;
 };
-
-lcv::OrbOptions extractor_options(lcv::OrbImplementation implementation) {
-  lcv::OrbOptions options;
-  options.implementation = implementation;
-  options.angle_bins = g_angle_bins;
-  return options;
-}
 
 // Precision and recall at TH = 8 of PairVerifier (the defaults, as lcv_bench_verify's "ours") on
 // lcv_bench_verify's pairs: the 2 loop and 4 different-place euroc_loop_pairs pairs, the 228
@@ -362,7 +364,9 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
   }
   const std::vector<lcv::test::VerificationPair> pairs = lcv::test::verification_pairs(rtabmap);
   // Precision and recall at TH = 8 of one verifier configuration.
-  auto measure = [&](const lcv::PairVerifierOptions& options, double* precision, double* recall) {
+  // `loop_inliers` (may be null) receives the mean inlier count of the loop pairs.
+  auto measure = [&](const lcv::PairVerifierOptions& options, double* precision, double* recall,
+                     double* loop_inliers) {
     lcv::PairVerifier verifier;
     if (!verifier.init(&store, options).ok()) {
       return false;
@@ -370,9 +374,12 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
     std::size_t true_positives = 0;
     std::size_t false_positives = 0;
     std::size_t positives = 0;
+    std::size_t inliers = 0;
     for (const lcv::test::VerificationPair& pair : pairs) {
-      const bool matched = verifier.verify(pair.query, pair.match).inliers >= 8;
+      const std::uint32_t found = verifier.verify(pair.query, pair.match).inliers;
+      const bool matched = found >= 8;
       positives += pair.loop ? 1U : 0U;
+      inliers += pair.loop ? found : 0U;
       true_positives += matched && pair.loop ? 1U : 0U;
       false_positives += matched && !pair.loop ? 1U : 0U;
     }
@@ -381,10 +388,14 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
         accepted > 0 ? static_cast<double>(true_positives) / static_cast<double>(accepted) : 0.0;
     *recall =
         positives > 0 ? static_cast<double>(true_positives) / static_cast<double>(positives) : 0.0;
+    if (loop_inliers != nullptr) {
+      *loop_inliers =
+          positives > 0 ? static_cast<double>(inliers) / static_cast<double>(positives) : 0.0;
+    }
     return true;
   };
   // The figures of the target: PairVerifierOptions{} as shipped (its RANSAC seed included).
-  if (!measure(lcv::PairVerifierOptions{}, &out->verify_precision, &out->verify_recall)) {
+  if (!measure(lcv::PairVerifierOptions{}, &out->verify_precision, &out->verify_recall, nullptr)) {
     return false;
   }
   // How much of a difference between two extractors one RANSAC seed can make: the same pairs
@@ -396,9 +407,11 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
     options.seed = 0x9e3779b97f4a7c15ULL * k;
     double precision = 0.0;
     double recall = 0.0;
-    if (!measure(options, &precision, &recall)) {
+    double loop_inliers = 0.0;
+    if (!measure(options, &precision, &recall, &loop_inliers)) {
       return false;
     }
+    out->loop_inliers_seeds_mean += loop_inliers / static_cast<double>(kVerifySeeds);
     recalls.push_back(recall);
     precisions.push_back(precision);
   }
@@ -421,7 +434,7 @@ bool verify_quality(lcv::OrbImplementation implementation, Downstream* out) {
   // The precision-oriented setting (ratio test, tighter distance and Sampson threshold), whose
   // inlier counts follow the true matches more closely.
   if (!measure(lcv::PairVerifierOptions::precision_oriented(), &out->verify_precision_oriented,
-               &out->verify_recall_oriented)) {
+               &out->verify_recall_oriented, &out->loop_inliers_oriented_mean)) {
     return false;
   }
   return true;
@@ -573,7 +586,13 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--angle-bins" && i + 1 < argc) {
-      g_angle_bins = static_cast<std::uint32_t>(std::strtoul(argv[++i], nullptr, 10));
+      const unsigned long bins = std::strtoul(argv[++i], nullptr, 10);
+      if (bins == 0 || bins > lcv::FastOrbExtractor::kMaxAngleBins ||
+          lcv::FastOrbExtractor::kMaxAngleBins % bins != 0) {
+        std::fprintf(stderr, "lcv_bench_features: --angle-bins %s must divide 360\n", argv[i]);
+        return 2;
+      }
+      g_angle_bins = static_cast<std::uint32_t>(bins);
     } else {
       std::fprintf(stderr, "usage: lcv_bench_features [--angle-bins N]\n");
       return 2;
@@ -640,11 +659,12 @@ int main(int argc, char** argv) {
         d->verify_precision, d->verify_recall, d->retrieval_recall_at_1, d->retrieval_recall_at_5);
     std::printf(
         "downstream %-6s verify over %d other RANSAC seeds: recall %.4f +- %.4f (min %.4f max "
-        "%.4f), precision %.4f +- %.4f | precision-oriented setting: precision %.4f recall %.4f\n",
+        "%.4f), precision %.4f +- %.4f, inliers per loop pair %.1f | precision-oriented setting: "
+        "precision %.4f recall %.4f, inliers per loop pair %.1f\n",
         name, static_cast<int>(kVerifySeeds), d->verify_recall_seeds_mean,
         d->verify_recall_seeds_sd, d->verify_recall_seeds_min, d->verify_recall_seeds_max,
-        d->verify_precision_seeds_mean, d->verify_precision_seeds_sd, d->verify_precision_oriented,
-        d->verify_recall_oriented);
+        d->verify_precision_seeds_mean, d->verify_precision_seeds_sd, d->loop_inliers_seeds_mean,
+        d->verify_precision_oriented, d->verify_recall_oriented, d->loop_inliers_oriented_mean);
   }
   char seeds[512];
   std::snprintf(seeds, sizeof(seeds),

@@ -188,7 +188,7 @@ TEST(FastOrb, RotatedPointsAreTheQ14RotationRounded) {
         std::int32_t rx = 0;
         std::int32_t ry = 0;
         rotate_orb_point(FastOrbExtractor::kMaxAngleBins, bin, x, y, &rx, &ry);
-        if (bin % 12 == 0) {  // bin / 12 of the default 30 bins is the same rotation
+        if (bin % 12 == 0) {  // bin / 12 of 30 bins (the former default) is the same rotation
           std::int32_t coarse_x = 0;
           std::int32_t coarse_y = 0;
           rotate_orb_point(30, bin / 12, x, y, &coarse_x, &coarse_y);

@@ -1,5 +1,7 @@
 #include "lcv/pipeline/pipeline_config.hpp"
 
+#include "lcv/features/fast_orb.hpp"
+
 namespace lcv {
 
 namespace {
@@ -251,7 +253,8 @@ Status PipelineConfig::finalise() {
   }
   odometry.features.implementation =
       features_extractor == "own" ? OrbImplementation::kOwn : OrbImplementation::kOpenCv;
-  if (odometry.features.angle_bins == 0 || 360U % odometry.features.angle_bins != 0) {
+  if (odometry.features.angle_bins == 0 ||
+      FastOrbExtractor::kMaxAngleBins % odometry.features.angle_bins != 0) {
     return Status::error(StatusCode::kOutOfRange,
                          "key 'features.angle_bins': %u does not divide 360",
                          odometry.features.angle_bins);

@@ -284,7 +284,7 @@ class FastOrbExtractor {
   std::unique_ptr<OrbPatternPair[]> rotated_;            // angle_bins_ x kDescriptorPairs
   std::unique_ptr<std::uint16_t[]> pattern_offsets_;     // p, q offsets in the smoothed patch
   std::uint16_t disc_masks_[kPatchRadius + 1][32] = {};  // disc lanes of dx = -15..16 per |dy|
-  std::uint32_t angle_bins_ = 120;
+  std::uint32_t angle_bins_ = OrbOptions{}.angle_bins;   // init() sets it
   std::uint32_t candidate_count_ = 0;
   std::uint32_t last_candidates_ = 0;
   std::uint32_t last_full_cells_ = 0;
