@@ -220,6 +220,92 @@ TEST(GuidedSampler, ADrawMayUseTheBlocksItsFrameLeftWithinTheFramesBound) {
   }
 }
 
+TEST(GuidedSampler, TheFallbackAuditClassifiesEveryTsFallbackAndChangesNoDecision) {
+  // audit_fallbacks (lcv_eval --audit-fallbacks) scans the store at each TS fallback. It must
+  // not change a decision, and its classes must add up to the fallbacks. With one probe block a
+  // draw, draws miss consistent constraints that exist; with many blocks, (almost) every
+  // fallback is a hypothesis with nothing consistent left.
+  struct Run {
+    std::vector<std::uint64_t> decisions;
+    lcv::GuidedSamplerStatistics statistics;
+  };
+  const auto drive = [](std::size_t probe_limit, std::size_t draw_probe_limit, bool audit) {
+    lcv::test::LinearCycleSolver solver;
+    lcv::GuidedSampler sampler;
+    lcv::GuidedSamplerOptions options = small_options(7);  // BF, TS alone
+    options.probe_limit = probe_limit;
+    options.draw_probe_limit = draw_probe_limit;
+    options.audit_fallbacks = audit;
+    options.audit_every_hypothesis_period = 64;
+    options.verifier_horizon = 300;
+    Run result;
+    EXPECT_TRUE(sampler.init(options, &solver).ok());
+    // The square world's revisits for 600 frames, then two distractors a frame within the
+    // horizon of 300 frames: fewer constraints arrive than K draws take, and the old ones leave
+    // the horizon, so hypotheses run dry.
+    lcv::test::FunctionVerifier verifier(lcv::test::square_world_inliers);
+    lcv::Pcg32 retrieval(99, 1);
+    std::vector<lcv::RetrievalCandidate> candidates;
+    candidates.reserve(64);
+    for (std::uint32_t frame = 0; frame < 900; ++frame) {
+      std::size_t count = SquareWorld::candidates(frame, retrieval, &candidates);
+      if (frame >= 600) {
+        count = 0;
+        candidates.clear();
+        for (int n = 0; n < 2; ++n) {
+          candidates.push_back({frame - 100 - retrieval.uniform_below(150), 0.1F});
+          ++count;
+        }
+      }
+      const lcv::StepReport& report =
+          sampler.step(SquareWorld::motion(frame), candidates.data(), count, verifier);
+      for (std::size_t n = 0; n < report.verification_count; ++n) {
+        result.decisions.push_back(report.verifications[n].id);
+      }
+    }
+    result.statistics = sampler.statistics();
+    return result;
+  };
+  const std::size_t limits[3][2] = {{1, 1}, {1, 0}, {256, 256}};  // probe_limit, draw_probe_limit
+  for (const auto& limit : limits) {
+    const std::size_t probe_limit = limit[0];
+    const std::size_t draw_probe_limit = limit[1];
+    SCOPED_TRACE(draw_probe_limit);
+    SCOPED_TRACE(probe_limit);
+    const Run plain = drive(probe_limit, draw_probe_limit, false);
+    const Run audited = drive(probe_limit, draw_probe_limit, true);
+    EXPECT_EQ(plain.decisions, audited.decisions);
+    EXPECT_EQ(plain.statistics.trajectory_fallbacks, audited.statistics.trajectory_fallbacks);
+    EXPECT_EQ(plain.statistics.fallback_audit.none_consistent, 0U);  // off: nothing counted
+    const lcv::GuidedSamplerStatistics::FallbackAudit& audit = audited.statistics.fallback_audit;
+    EXPECT_EQ(
+        audit.invalid_hypothesis + audit.none_consistent + audit.missed_no_blocks + audit.missed,
+        audited.statistics.trajectory_fallbacks);
+    EXPECT_GT(audit.none_consistent, 0U);
+    // Every 64th none_consistent fallback is checked against the other hypotheses.
+    EXPECT_EQ(audit.checked_every_hypothesis, (audit.none_consistent + 63) / 64);
+    EXPECT_LE(audit.none_for_any_hypothesis, audit.checked_every_hypothesis);
+    std::printf(
+        "probe_limit %zu, draw_probe_limit %zu: fallbacks %llu: none %llu, no blocks %llu, "
+        "missed %llu; none for any %llu of %llu\n",
+        probe_limit, draw_probe_limit,
+        static_cast<unsigned long long>(audited.statistics.trajectory_fallbacks),
+        static_cast<unsigned long long>(audit.none_consistent),
+        static_cast<unsigned long long>(audit.missed_no_blocks),
+        static_cast<unsigned long long>(audit.missed),
+        static_cast<unsigned long long>(audit.none_for_any_hypothesis),
+        static_cast<unsigned long long>(audit.checked_every_hypothesis));
+    if (probe_limit == 1 && draw_probe_limit == 1) {
+      EXPECT_GT(audit.missed, audit.none_consistent);
+      EXPECT_EQ(audit.missed_no_blocks, 0U);  // a draw never takes another's block
+    } else if (probe_limit == 1) {
+      EXPECT_GT(audit.missed_no_blocks, 0U);  // a draw may take the blocks of the frame's next
+    } else {
+      EXPECT_LT(audit.missed + audit.missed_no_blocks, audit.none_consistent / 50 + 1);
+    }
+  }
+}
+
 TEST(GuidedSampler, BaselinesVerifyTheCurrentFramesBestCandidates) {
   for (const bool exhaustive : {false, true}) {
     lcv::test::LinearCycleSolver solver;

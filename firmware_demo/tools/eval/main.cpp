@@ -61,6 +61,8 @@ struct Arguments {
   // --no-sampler-horizon: the simulated frame store keeps its horizon but the sampler is not told
   // (the rule before issue 14: such draws spend a K slot and come back unavailable).
   bool no_sampler_horizon = false;
+  // --audit-fallbacks: classify every TS fallback (an exact scan per fallback: slow).
+  bool audit_fallbacks = false;
 };
 
 void usage() {
@@ -70,6 +72,7 @@ void usage() {
       "                [--pairs-per-frame K] [--setting SETTING]\n"
       "                [--seed N] [--report FILE.json] [--out DIR] [--map-solves N]\n"
       "                [--step-times FILE.csv] [--cpu-time] [--no-sampler-horizon]\n"
+      "                [--audit-fallbacks]\n"
       "                [--digest FILE] [--digest-lines FILE] [--golden FILE]\n"
       "                [--quiet]\n"
       "       lcv_eval --combine-pr OUT.svg NAME=pr_curve.csv ...   (one plot of many curves)\n"
@@ -159,6 +162,8 @@ bool parse_arguments(int argc, char** argv, Arguments* arguments) {
       arguments->cpu_time = true;
     } else if (flag == "--no-sampler-horizon") {
       arguments->no_sampler_horizon = true;
+    } else if (flag == "--audit-fallbacks") {
+      arguments->audit_fallbacks = true;
     } else if (flag == "--quiet") {
       arguments->quiet = true;
     } else if (flag == "--list-settings") {
@@ -373,6 +378,7 @@ void apply_arguments(const Arguments& arguments, lcv::EvaluationOptions* options
   }
   options->map_solves = static_cast<std::size_t>(arguments.map_solves);
   options->sampler_horizon = !arguments.no_sampler_horizon;
+  options->audit_fallbacks = arguments.audit_fallbacks;
 }
 
 // The digest text to --digest, compared with --golden: 0, 1 (a write failed) or 3 (differs).

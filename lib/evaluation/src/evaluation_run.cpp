@@ -480,6 +480,7 @@ Result<EvaluationReport> run_evaluation(const Route& route, const EvaluationOpti
   // The sampler's horizon is the simulated frame store's (as the pipeline's is its frame store's).
   options->verifier_horizon =
       evaluation.sampler_horizon ? simulator_options.frame_store_capacity : 0;
+  options->audit_fallbacks = evaluation.audit_fallbacks;
   options->clock = hooks.clock;
   const ClockView& clock = hooks.clock;
   const auto frames = static_cast<std::uint32_t>(route.poses.size());
@@ -615,6 +616,7 @@ Result<EvaluationReport> run_evaluation(const Route& route, const EvaluationOpti
   report.inlier_threshold = options->inlier_threshold;
   report.frame_store_capacity = simulator_options.frame_store_capacity;
   report.verifier_horizon = options->verifier_horizon;
+  report.audit_fallbacks = options->audit_fallbacks;
   report.statistics = sampler.statistics();
   report.hypotheses = sampler.hypothesis_count();
   report.constraints_overwritten = sampler.constraints().overwritten_count();
@@ -706,6 +708,18 @@ Status write_evaluation_json(const EvaluationReport& report, std::FILE* out, con
   w.member_real("ts_fallback_rate", report.ts_fallback_rate, 6);
   w.member_unsigned("ts_draws", statistics.trajectory_draws);
   w.member_unsigned("ts_fallbacks", statistics.trajectory_fallbacks);
+  if (report.audit_fallbacks) {
+    const GuidedSamplerStatistics::FallbackAudit& audit = statistics.fallback_audit;
+    w.key("ts_fallback_audit");
+    w.begin_object();
+    w.member_unsigned("invalid_hypothesis", audit.invalid_hypothesis);
+    w.member_unsigned("none_consistent", audit.none_consistent);
+    w.member_unsigned("missed_no_blocks", audit.missed_no_blocks);
+    w.member_unsigned("missed", audit.missed);
+    w.member_unsigned("checked_every_hypothesis", audit.checked_every_hypothesis);
+    w.member_unsigned("none_for_any_hypothesis", audit.none_for_any_hypothesis);
+    w.end_object();
+  }
   w.member_unsigned("ns_draws", statistics.neighbour_draws);
   w.member_unsigned("ns_fallbacks", statistics.neighbour_fallbacks);
   w.member_unsigned("frame_store_capacity", report.frame_store_capacity);
@@ -836,6 +850,19 @@ Status write_evaluation_summary(const EvaluationReport& report, std::FILE* out, 
       static_cast<unsigned long long>(statistics.horizon_retired),
       static_cast<unsigned long long>(statistics.horizon_retired_at_draw),
       static_cast<unsigned long long>(statistics.horizon_refused));
+  if (report.audit_fallbacks) {
+    const GuidedSamplerStatistics::FallbackAudit& audit = statistics.fallback_audit;
+    text.print(
+        "  TS fallbacks audited: invalid hypothesis %llu; no consistent unverified constraint "
+        "%llu; one, but no probe blocks left %llu; one, missed by the probes %llu; of %llu also "
+        "checked against every hypothesis, none had one for %llu\n",
+        static_cast<unsigned long long>(audit.invalid_hypothesis),
+        static_cast<unsigned long long>(audit.none_consistent),
+        static_cast<unsigned long long>(audit.missed_no_blocks),
+        static_cast<unsigned long long>(audit.missed),
+        static_cast<unsigned long long>(audit.checked_every_hypothesis),
+        static_cast<unsigned long long>(audit.none_for_any_hypothesis));
+  }
   text.print(
       "  step_us p50 %.0f p99 %.0f max %.0f (first 1000: %.0f); solve_us p99 %.0f max %.0f\n",
       percentile(step_us, 0.5), percentile(step_us, 0.99), maximum(step_us, step_us.size()),

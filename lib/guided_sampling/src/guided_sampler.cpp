@@ -377,6 +377,47 @@ ConstraintId GuidedSampler::draw_trajectory(std::uint32_t hypothesis,
   return ConstraintStore::kNone;
 }
 
+bool GuidedSampler::has_consistent_unverified(std::uint32_t hypothesis) const noexcept {
+  // What draw_trajectory() accepts, over every held constraint instead of probe blocks.
+  for (ConstraintId id = store_.oldest_id(); id < store_.next_id(); ++id) {
+    const Constraint* c = store_.find(id);
+    if (c == nullptr || c->state != ConstraintState::kUnverified ||
+        !trajectory_.contains(c->query) || !trajectory_.contains(c->match) ||
+        !within_horizon(c->match)) {
+      continue;
+    }
+    const Eigen::Vector2d a =
+        pool_.map_position(hypothesis, c->query, trajectory_.pose(c->query).translation());
+    const Eigen::Vector2d b =
+        pool_.map_position(hypothesis, c->match, trajectory_.pose(c->match).translation());
+    if ((a - b).squaredNorm() < squared_threshold_) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void GuidedSampler::audit_trajectory_fallback(std::uint32_t hypothesis, bool probed) noexcept {
+  GuidedSamplerStatistics::FallbackAudit& audit = statistics_.fallback_audit;
+  if (!pool_.valid(hypothesis)) {
+    ++audit.invalid_hypothesis;
+    return;
+  }
+  const bool found = has_consistent_unverified(hypothesis);
+  ++(!found ? audit.none_consistent : probed ? audit.missed : audit.missed_no_blocks);
+  const std::size_t period = std::max<std::size_t>(options_.audit_every_hypothesis_period, 1);
+  if (found || (audit.none_consistent - 1) % period != 0) {
+    return;
+  }
+  ++audit.checked_every_hypothesis;
+  for (std::uint32_t slot = 0; slot < next_free_slot_; ++slot) {
+    if (slot != hypothesis && pool_.valid(slot) && has_consistent_unverified(slot)) {
+      return;
+    }
+  }
+  ++audit.none_for_any_hypothesis;
+}
+
 ConstraintId GuidedSampler::draw_neighbour(std::uint32_t hypothesis,
                                            std::size_t probe_limit) noexcept {
   const std::size_t matched = store_.matched_count();
@@ -457,6 +498,9 @@ void GuidedSampler::verify_guided(Verifier& verifier) noexcept {
       if (id == ConstraintStore::kNone) {
         rule = DrawRule::kFallbackUniform;
         (trajectory_rule ? statistics_.trajectory_fallbacks : statistics_.neighbour_fallbacks) += 1;
+        if (trajectory_rule && options_.audit_fallbacks) {
+          audit_trajectory_fallback(hypothesis, limit > 0);
+        }
       }
     }
     if (id == ConstraintStore::kNone) {

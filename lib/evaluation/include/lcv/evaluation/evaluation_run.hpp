@@ -66,6 +66,9 @@ struct EvaluationOptions {
   /// verifier_horizon). False: the rule before issue 14 (such draws spend a K slot and come back
   /// unavailable).
   bool sampler_horizon = true;
+  /// GuidedSamplerOptions::audit_fallbacks: classify every TS fallback (slow; the report gains
+  /// `ts_fallback_audit`).
+  bool audit_fallbacks = false;
 
   /// One seed for the sampler, the simulator and the campus route.
   void set_seed(std::uint64_t seed) noexcept;
@@ -148,6 +151,8 @@ struct EvaluationReport {
   std::uint32_t inlier_threshold = 0;
   std::size_t frame_store_capacity = 0;
   std::size_t verifier_horizon = 0;
+  bool audit_fallbacks =
+      false;  ///< the run classified its TS fallbacks (statistics.fallback_audit)
   // The sampler.
   GuidedSamplerStatistics statistics;
   std::size_t hypotheses = 0;

@@ -103,6 +103,13 @@ struct GuidedSamplerOptions {
   /// Chain steps per frame retiring constraints that left the horizon (about 4 x (N_t + K): the
   /// constraints added per frame are at most N_t + K, so the walk keeps up on average).
   std::size_t horizon_retirements_per_frame = 256;
+  /// Evaluation only (lcv_eval; never on a robot): each TS fallback scans every held unverified
+  /// constraint to say why it fell back (GuidedSamplerStatistics::fallback_audit). Unbounded work
+  /// per draw; it changes no decision (no random number, no state the draws read).
+  bool audit_fallbacks = false;
+  /// With audit_fallbacks: every this-many-th audited fallback also checks every other valid
+  /// hypothesis (M times the scan).
+  std::size_t audit_every_hypothesis_period = 16;
   std::uint64_t seed = 1;
   ClockView clock;  ///< optional, see the contract
 };
@@ -180,6 +187,22 @@ struct GuidedSamplerStatistics {
   std::uint64_t horizon_retired = 0;
   std::uint64_t horizon_retired_at_draw = 0;  ///< of horizon_retired: met by a draw
   std::uint64_t horizon_refused = 0;
+  /// Why TS draws fell back (GuidedSamplerOptions::audit_fallbacks; all 0 without it). Each
+  /// fallback is one of: the drawn hypothesis had no valid cycle solution; it was valid and no
+  /// held unverified constraint within the horizon was consistent with it (exact scan); one was,
+  /// but the frame's probe blocks were spent before the draw; or one was, and the draw's probe
+  /// blocks missed it.
+  struct FallbackAudit {
+    std::uint64_t invalid_hypothesis = 0;
+    std::uint64_t none_consistent = 0;
+    std::uint64_t missed_no_blocks = 0;
+    std::uint64_t missed = 0;
+    /// Of the fallbacks also checked against every valid hypothesis (every
+    /// audit_every_hypothesis_period-th): how many, and of them those for which no valid
+    /// hypothesis had a consistent unverified constraint.
+    std::uint64_t checked_every_hypothesis = 0;
+    std::uint64_t none_for_any_hypothesis = 0;
+  } fallback_audit;
 };
 
 class GuidedSampler {
@@ -241,6 +264,10 @@ class GuidedSampler {
   [[nodiscard]] ConstraintId draw_uniform() noexcept;
   [[nodiscard]] ConstraintId draw_trajectory(std::uint32_t hypothesis,
                                              std::size_t probe_limit) noexcept;
+  /// audit_fallbacks: classifies one TS fallback of `hypothesis` (see FallbackAudit).
+  void audit_trajectory_fallback(std::uint32_t hypothesis, bool probed) noexcept;
+  /// Whether some held unverified constraint within the horizon is consistent with `hypothesis`.
+  [[nodiscard]] bool has_consistent_unverified(std::uint32_t hypothesis) const noexcept;
   [[nodiscard]] ConstraintId draw_neighbour(std::uint32_t hypothesis,
                                             std::size_t probe_limit) noexcept;
   [[nodiscard]] bool is_trivial(std::uint32_t query, std::uint32_t match) const noexcept;
