@@ -163,8 +163,8 @@ std::size_t CheckpointJournal::snapshot(const CheckpointCounters& counters,
     w.put_u64(c.camera_timeouts);
     w.put_u64(c.mailbox_dropped);
     w.put_u64(c.sequence);
-    w.put_u64(0);             // reserved
-    w.end_record().ignore();  // room checked above
+    w.put_u64(c.statistics.loops_kept_out);  // "reserved" (0) before the loop policy
+    w.end_record().ignore();                 // room checked above
   }
   std::memcpy(header, w.data(), kHeaderBytes);
   return w.size();
@@ -350,12 +350,12 @@ Status load_checkpoint(const std::string& path, std::uint64_t configuration_hash
         for (std::uint64_t* field : fields) {
           ok = ok && r.get_u64(field);
         }
-        std::uint64_t reserved = 0;
         ok = ok && r.get_u64(&c.sampler_verifications) && r.get_u64(&c.deadline_misses) &&
              r.get_u64(&c.decode_corrupt) && r.get_u64(&c.camera_frames) &&
              r.get_u64(&c.camera_dropped) && r.get_u64(&c.camera_corrupt) &&
              r.get_u64(&c.camera_timeouts) && r.get_u64(&c.mailbox_dropped) &&
-             r.get_u64(&c.sequence) && r.get_u64(&reserved) && r.finish(path.c_str()).ok();
+             r.get_u64(&c.sequence) && r.get_u64(&c.statistics.loops_kept_out) &&
+             r.finish(path.c_str()).ok();
         if (!ok) {
           return bad("counters");
         }

@@ -16,7 +16,8 @@
 //              has pose u8, match_in_query x y yaw f64
 //   3 counters (the last one wins): frames u32, the pipeline's statistics (13 x u64), sampler
 //              verifications u64, deadline misses u64, decode corrupt u64, camera frames,
-//              dropped, corrupt, timeouts u64, mailbox drops u64, checkpoint sequence u64
+//              dropped, corrupt, timeouts u64, mailbox drops u64, checkpoint sequence u64,
+//              loops kept out by the loop policy u64 (0 in files written before it)
 // The header carries the FNV-1a hashes of the configuration text and of the vocabulary file:
 // a resume with other ones is refused.
 //

@@ -393,6 +393,7 @@ Status write_outputs(const std::string& directory, const Pipeline& pipeline,
   w.member_unsigned("loops_verified", statistics.loops_verified);
   w.member_unsigned("loops_to_map", statistics.loops);
   w.member_unsigned("loops_dropped_map_full", statistics.loops_dropped);
+  w.member_unsigned("loops_kept_out_by_budget", statistics.loops_kept_out);
   w.member_unsigned("map_loops", pipeline.kept_loop_count());
   if (evaluation.has_ground_truth) {
     w.member_real("loop_precision", evaluation.loop_precision, 4);

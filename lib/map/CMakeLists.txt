@@ -4,6 +4,7 @@
 lcv_add_module(map
   SOURCES
     src/main_map.cpp
+    src/loop_budget.cpp
     src/online_map.cpp
   PUBLIC_DEPENDS
     lcv::core

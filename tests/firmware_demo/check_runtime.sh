@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The onboard runtime's stop and restart guarantees, on a short simulated drive
-# (tests/firmware_demo/short_sim.yaml, 420 frames, checkpoints every 0.3 s):
+# (tests/firmware_demo/short_sim.yaml, 420 frames, checkpoints every 0.3 s, a loop budget that binds):
 #   sigterm  SIGTERM mid-run: exit 0, a complete report.json with "stopped_by_signal": true
 #   resume   kill -9 at random points, then --resume: the run continues from the last
 #            checkpoint (resumed_from_frame > 0, frame numbering continues to the end of the
@@ -64,8 +64,9 @@ if [ "$what" = resume ] || [ "$what" = all ]; then
   for attempt in 1 2 3; do
     dir="$out/resume$attempt"
     rm -rf "$dir"
-    # Kill somewhere after the first revisits (frame ~240) and before the end.
-    kill_at=$((250 + RANDOM % 120))
+    # Kill somewhere after the first revisits (frame ~240) have used the loop budget, before the
+    # end.
+    kill_at=$((290 + RANDOM % 80))
     "$demo" --source sim --config "$config" --out "$dir" --quiet > "$out/resume$attempt-a.log" 2>&1 &
     pid=$!
     wait_frames "$dir" $kill_at $pid "$out/resume$attempt-a.log" ||
@@ -93,7 +94,20 @@ if [ "$what" = resume ] || [ "$what" = all ]; then
     [ "$logged" -ge "$first_loops" ] || fail "attempt $attempt: loops.csv has $logged loops"
     poses=$(wc -l < "$dir/trajectory_kitti.txt")
     [ "$poses" -eq $frames_total ] || fail "attempt $attempt: trajectory has $poses poses"
+    # The loop budget goes on where the first part left it. Its bucket holds at most 10 loops
+    # and gains (3000 - 10) / 100 000 a frame, so from the frame t0 of the first loop that entered
+    # the map to the end it allows 10 + 0.03 (420 - t0) loops; the drive wants more. A resume
+    # that began with a full bucket again would exceed it.
+    to_map=$(key "$dir" loops_to_map)
+    kept_out=$(key "$dir" loops_kept_out_by_budget)
+    t0=$(awk -F, 'NR > 1 && $9 == 1 && (m == "" || $4 < m) { m = $4 } END { print m }' \
+      "$dir/loops.csv")
+    [ -n "$t0" ] || fail "attempt $attempt: no loop entered the map"
+    budget=$((10 + (3000 - 10) * (frames_total - t0) / 100000))
+    [ "$to_map" -le "$budget" ] ||
+      fail "attempt $attempt: $to_map loops entered the map from frame $t0, the budget allows $budget"
+    [ "$kept_out" -gt 0 ] || fail "attempt $attempt: the loop budget kept no loop out"
     echo "check_runtime: resume $attempt ok (killed at ~$kill_at, resumed from $resumed_from" \
-      "with $first_loops loops; $loops loops in the end)"
+      "with $first_loops loops; $loops loops in the end; $to_map in the map, budget $budget)"
   done
 fi

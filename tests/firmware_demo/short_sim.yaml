@@ -23,7 +23,11 @@ guided_sampling:
   setting: "7"
   minimum_travel_m: 60.0
 map:
-  max_windows: 100
+  # A loop budget that binds (lcv/map/loop_budget.hpp): a bucket of 10 loops, then (3000 - 10) /
+  # 100 000 a frame (10 000 windows of 10 frames); the resume check holds the map's loops to that
+  # over both parts of a run.
+  max_windows: 10000
   max_loops: 3000
+  loop_burst: 10
 checkpoint:
   period_s: 0.3

@@ -1,5 +1,6 @@
 lcv_add_test(lcv_test_map
   SOURCES
+    test_loop_budget.cpp
     test_main_map.cpp
     test_online_map.cpp
   LIBRARIES lcv::map lcv::guided_sampling)

@@ -85,7 +85,8 @@ MemoryEstimate estimate_pipeline_memory(const PipelineConfig& config,
       static_cast<double>(std::max<std::size_t>(config.sampler_options.frame_capacity, 2));
   estimate.rings = saturate(trajectory * (sizeof(SE2) + sizeof(double)) +
                             static_cast<double>(config.map.max_loops) *
-                                (sizeof(LoopRecord) + sizeof(std::uint64_t)));
+                                (sizeof(LoopRecord) + sizeof(std::uint64_t)) +
+                            static_cast<double>(config.map.max_windows));  // loops per window
   estimate.external = external_bytes;
   return estimate;
 }
@@ -187,7 +188,11 @@ Status Pipeline::init(const PipelineOptions& options) {
                                                     config.sampler_options.candidates_per_frame);
   map_candidates_.reset(new (std::nothrow) std::uint32_t[frame_loop_capacity_]);
   frame_loops_.reset(new (std::nothrow) LoopRecord[frame_loop_capacity_]);
-  if (!points_ || !map_candidates_ || !frame_loops_) {
+  window_loop_capacity_ = config.map.max_windows;
+  window_loops_.reset(new (std::nothrow) std::uint8_t[window_loop_capacity_]());
+  LCV_RETURN_IF_ERROR(loop_budget_.init(
+      config.map.max_loops, config.map.max_windows * config.map.window, config.map_loop_burst));
+  if (!points_ || !map_candidates_ || !frame_loops_ || !window_loops_) {
     return Status::error(StatusCode::kCapacityExceeded, "pipeline: out of memory at init");
   }
   // Every page reserved here is touched now, not on the first frames that fill it (resident
@@ -410,6 +415,7 @@ Status Pipeline::process(const RawFrame& raw, FrameResult* result,
       pose_, travelled_m_,
       (odometry.fallback_used && sampler_frame > 0) || (sampler_frame == 0 && frame_base_ > 0));
   const std::size_t map_loops_before = online_map_.loops_added();
+  loop_budget_.add_frame();
   add_loops_to_map(report, frame, &out);
   work_.record(WorkCounter::kLoopsAppended, online_map_.loops_added() - map_loops_before);
   work_.record(WorkCounter::kMapLoops, online_map_.loops_added());
@@ -487,12 +493,21 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
     map_candidates_[b] = moving;
   }
   const std::size_t max_features = config.odometry.features.max_features;
+  std::uint32_t capped = 0;  // this frame's loops kept out by the loop policy
   for (std::uint32_t c = 0; c < candidates; ++c) {
     LoopRecord& loop = frame_loops_[map_candidates_[c]];
     std::uint32_t map_index = OnlineMap::kRejected;
+    const std::size_t window = (std::size_t{loop.query} + frame_base_) / config.map.window;
+    if ((config.max_loops_per_window > 0 && window < window_loop_capacity_ &&
+         window_loops_[window] >= config.max_loops_per_window) ||
+        loop_budget_.available() == 0) {
+      ++statistics_.loops_kept_out;
+      ++capped;  // takes no loop-pose slot
+      continue;
+    }
     if (!config.metric_loops) {
       map_index = online_map_.add_loop(loop.query + frame_base_, loop.match + frame_base_);
-    } else if (c < config.loop_poses_per_frame && frame_store_.contains(loop.query) &&
+    } else if (c - capped < config.loop_poses_per_frame && frame_store_.contains(loop.query) &&
                frame_store_.contains(loop.match)) {
       const Eigen::Vector3f* query_points =
           points_.get() + (loop.query % frame_store_.capacity()) * max_features;
@@ -517,6 +532,10 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
       }
     }
     if (map_index != OnlineMap::kRejected) {
+      if (window < window_loop_capacity_ && window_loops_[window] < 255) {
+        ++window_loops_[window];
+      }
+      static_cast<void>(loop_budget_.take());  // available() >= 1 above
       loop.map_index = map_index;
       loop_arrival_us_[map_index] = now_us();
       ++statistics_.loops;
@@ -589,9 +608,30 @@ Status Pipeline::restore(const RestoredFrame* frames, std::uint32_t count, const
                                                  config.metric_loop_sigma_rad)
                              : map.add_loop(loop.query, loop.match);
       loop.map_index = added ? static_cast<std::uint32_t>(index) : LoopRecord::kNotInMap;
+      const std::size_t window = loop.query / config.map.window;
+      if (added && window < window_loop_capacity_ && window_loops_[window] < 255) {
+        ++window_loops_[window];  // map.max_loops_per_window goes on counting where it was
+      }
     }
     loops_[loop_count_++] = loop;
   }
+  // The loop budget as the first part left it: its frames and the loops its map took, in the
+  // order they came (the log is in verification order; n only grows, so a cursor finds the n-th
+  // in-map loop).
+  std::size_t in_map = 0;
+  for (std::size_t l = 0; l < loop_count_; ++l) {
+    in_map += loops_[l].map_index != LoopRecord::kNotInMap ? 1U : 0U;
+  }
+  std::size_t cursor = 0;  // log index of in-map loop number `seen`
+  std::size_t seen = 0;
+  const auto in_map_frame = [&](std::size_t n) {
+    while (loops_[cursor].map_index == LoopRecord::kNotInMap || seen < n) {
+      seen += loops_[cursor].map_index != LoopRecord::kNotInMap ? 1U : 0U;
+      ++cursor;
+    }
+    return loops_[cursor].frame;
+  };
+  loop_budget_.replay(count, in_map, in_map_frame);
   LCV_RETURN_IF_ERROR(map.solve_slice(config.online_map.final_iterations, nullptr));
   online_map_.resync_after_restore();
   statistics_ = statistics;
@@ -630,8 +670,8 @@ Pipeline::MemoryUse Pipeline::memory_use() const noexcept {
   use.vocabulary = vocabulary_.memory_bytes();
   use.database = database_.memory_bytes();
   use.sampler = sampler_.storage_bytes() + online_map_.storage_bytes();
-  use.trajectory_and_loops =
-      trajectory_capacity_ * (sizeof(SE2) + sizeof(double)) + loop_capacity_ * sizeof(LoopRecord);
+  use.trajectory_and_loops = trajectory_capacity_ * (sizeof(SE2) + sizeof(double)) +
+                             loop_capacity_ * sizeof(LoopRecord) + window_loop_capacity_;
   return use;
 }
 

@@ -160,6 +160,12 @@ void declare_pipeline_config(ConfigSchema* schema, PipelineConfig* config) {
   schema->add_integer<std::uint32_t>("map.loop_poses_per_frame", &c.loop_poses_per_frame,
                                      d.loop_poses_per_frame, 0, 1000,
                                      "loop poses estimated per frame at most");
+  schema->add_integer<std::uint32_t>("map.max_loops_per_window", &c.max_loops_per_window,
+                                     d.max_loops_per_window, 0, 255,
+                                     "loops the map takes per query window at most (0: no limit)");
+  schema->add_integer<std::size_t>(
+      "map.loop_burst", &c.map_loop_burst, d.map_loop_burst, 0, 100000000,
+      "loops banked by the loop budget (map.max_loops over the map's frames; 0: no budget)");
   schema->add_real("map.metric_loop_sigma_m", &c.metric_loop_sigma_m, d.metric_loop_sigma_m, 1e-3,
                    100.0, "translation sigma of a metric loop at 0 m (m)");
   schema->add_real("map.metric_loop_sigma_m_per_m", &c.metric_loop_sigma_m_per_m,

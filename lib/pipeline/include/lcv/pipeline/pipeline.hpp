@@ -65,6 +65,7 @@
 #include "lcv/features/frame_store.hpp"
 #include "lcv/guided_sampling/guided_sampler.hpp"
 #include "lcv/guided_sampling/pose_graph_cycle_solver.hpp"
+#include "lcv/map/loop_budget.hpp"
 #include "lcv/map/online_map.hpp"
 #include "lcv/odometry/stereo_odometry.hpp"
 #include "lcv/pipeline/degrade_ladder.hpp"
@@ -194,7 +195,10 @@ struct PipelineStatistics {
   std::uint64_t loop_poses_estimated = 0;
   std::uint64_t loop_poses_failed = 0;  ///< too few 3D inliers: kept out of the map
   std::uint64_t loops_dropped = 0;      ///< beyond the map's capacity
-  std::uint64_t loops_not_logged = 0;   ///< beyond the loop log (still given to the map)
+  /// Kept out of the map by the loop policy: map.max_loops_per_window, or the loop budget empty
+  /// (map.loop_burst; lcv/map/loop_budget.hpp).
+  std::uint64_t loops_kept_out = 0;
+  std::uint64_t loops_not_logged = 0;  ///< beyond the loop log (still given to the map)
   std::uint64_t frame_store_overwritten = 0;
   std::uint64_t database_evicted = 0;
   std::uint64_t camera_gaps = 0;    ///< frames with frames lost before them
@@ -344,6 +348,9 @@ class Pipeline {
   LoopPoseEstimator loop_pose_;
   std::unique_ptr<std::uint32_t[]> map_candidates_;  // this frame's loops for the map
   std::unique_ptr<LoopRecord[]> frame_loops_;        // this frame's verified-matched loops
+  std::unique_ptr<std::uint8_t[]> window_loops_;     // loops in the map per query window
+  std::size_t window_loop_capacity_ = 0;
+  LoopBudget loop_budget_;
   std::uint32_t frame_loop_capacity_ = 0;
   PairVerifier verifier_;
   PoseGraphCycleSolver cycle_solver_;

@@ -88,6 +88,13 @@ struct PipelineConfig {
   bool metric_loops = true;
   /// Loop poses estimated per frame at most (the strongest loops first): a fixed budget.
   std::uint32_t loop_poses_per_frame = 2;
+  /// Loops the map takes per window of W frames of the query frame at most (the first that
+  /// arrive; 0: no limit). With at most map.max_loops / map.max_windows a window, the loop
+  /// capacity lasts as long as the frame capacity.
+  std::uint32_t max_loops_per_window = 0;
+  /// The loop budget's bucket (lcv/map/loop_budget.hpp): map.max_loops spread over the map's
+  /// frames, at most this many banked; 0: no budget (loops enter until map.max_loops).
+  std::size_t map_loop_burst = 2000;
   /// Translation sigma of a metric loop edge: metric_loop_sigma_m + metric_loop_sigma_m_per_m x
   /// the length of its estimated translation (metric_loop_sigma_m()). The loop poses' error grows
   /// with the distance between the two frames (docs/demo_comparison.md, "Loop-pose noise"): far
