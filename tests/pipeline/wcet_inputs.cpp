@@ -159,7 +159,7 @@ Status small_wcet_config(const std::string& vocabulary, WcetSceneOptions* scene,
   sampler.hypotheses.capacity = 4;
   sampler.matched_log_capacity = 64;
   config->map.max_loops = 24;
-  config->map_loop_burst = 0;  // no loop budget: every loop enters until the map is full
+  config->map_loop_burst = 0;    // no loop budget: every loop enters until the map is full
   config->map_min_inliers = 16;  // of at most 32 RANSAC points (campus: 30 of 128)
   config->map.max_windows = 64;
   LCV_RETURN_IF_ERROR(config->finalise());
