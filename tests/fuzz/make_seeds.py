@@ -173,6 +173,8 @@ write("config", "small.yaml",
       b"map:\n  max_loops: 1000\n")
 write("config", "flow.yaml", b"%YAML:1.0\n---\ncamera: {width: 320, height: 240}\n")
 write("config", "angle_bins.yaml", b"%YAML:1.0\n---\nfeatures:\n  angle_bins: 360\n")
+write("config", "loop_budget.yaml",
+      b"%YAML:1.0\n---\nmap:\n  max_loops: 100\n  loop_burst: 60\n  max_loops_per_window: 3\n")
 write("config", "odometry.yaml",
       b"%YAML:1.0\n---\nodometry:\n  subpixel_radius: 8\n  subpixel_search: 4\n"
       b"  min_disparity_px: 0.05\n  max_translation_m: 2.0\n  subpixel_fit: equiangular\n")
