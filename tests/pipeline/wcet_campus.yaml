@@ -45,7 +45,7 @@ map:
   metric_loops: 1
   loop_poses_per_frame: 2
   solve_stages: 10
-  # campus default 2000: the loop budget (lcv/map/loop_budget.hpp) keeps 0.3 loops a frame once
+  # campus default 4000: the loop budget (lcv/map/loop_budget.hpp) keeps 0.27 loops a frame once
   # its bucket is empty. Here none, so that every loop enters until the map is full.
   loop_burst: 0
   # campus (defaults): max_loops 20000 (full after about 11 000 frames at 2 loops per frame),

@@ -5,14 +5,15 @@
 // Model
 // - The map holds map.max_loops loops and map.max_windows x W frames. The budget is a bucket of
 //   B = min(burst, max_loops / 2) loops, full at the start, that accrues (max_loops - B) /
-//   (max_windows x W) loops a frame (0.3 with the defaults: 18 000 loops over 60 000 frames). A
+//   (max_windows x W) loops a frame (0.27 with the defaults: 16 000 loops over 60 000 frames). A
 //   loop given to the map takes one; with less than one in the bucket a loop is kept out and
 //   counted. Bucket and rate add up to max_loops over the frame capacity: the loops never fill
 //   the map before its frames do.
 // - A drive whose loops stay within burst + rate x frames is not affected: the README's campus
 //   drive (2184 loops in 3000 frames) and the KITTI 00 route never find the bucket empty with
-//   the defaults (burst 2000). A 50 000-frame drive on the campus's blocks would want about
-//   75 000 loops: the bucket keeps the map taking 0.3 loops a frame over the whole drive, instead
+//   the defaults (burst 4000), nor does any drive of docs/demo_comparison.md (at most 3017 loops,
+//   setting 12 on the campus). A 50 000-frame drive on the campus's blocks would want about
+//   75 000 loops: the bucket keeps the map taking 0.27 loops a frame over the whole drive, instead
 //   of 1.5 a frame until frame ~13 500 and none after.
 // - Integer arithmetic (units of 1 / (max_windows x W) loop): the same frames give the same
 //   decisions on every target.

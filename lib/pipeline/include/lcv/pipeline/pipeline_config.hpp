@@ -94,7 +94,7 @@ struct PipelineConfig {
   std::uint32_t max_loops_per_window = 0;
   /// The loop budget's bucket (lcv/map/loop_budget.hpp): map.max_loops spread over the map's
   /// frames, at most this many banked; 0: no budget (loops enter until map.max_loops).
-  std::size_t map_loop_burst = 2000;
+  std::size_t map_loop_burst = 4000;
   /// Translation sigma of a metric loop edge: metric_loop_sigma_m + metric_loop_sigma_m_per_m x
   /// the length of its estimated translation (metric_loop_sigma_m()). The loop poses' error grows
   /// with the distance between the two frames (docs/demo_comparison.md, "Loop-pose noise"): far
