@@ -173,5 +173,74 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
   EXPECT_LT(ate_corrected, ate_odometry);
 }
 
+TEST(PipelineSim, ADriveLongerThanTheTrajectoryRingKeepsEveryFramesOdometry) {
+  // The trajectory ring holds the last 40 frames; the map holds the first 1000. After the run
+  // every frame's odometry pose must be its own (the map's copy once the ring has moved on), as
+  // the pose output gave it at frame time: until 2026-12-18 odometry_pose() returned the newer
+  // frame sharing the ring slot, and a long run's outputs and ATE mixed frames.
+  port::SimOptions sim;
+  sim.route.blocks_x = 1;
+  sim.route.blocks_y = 1;
+  sim.route.block_metres = 30.0;
+  sim.route.corner_radius_m = 6.0;
+  sim.route.metres_per_frame = 0.5;
+  sim.route.frames = 100;
+  sim.focal = 250.0;
+  sim.bayer = BayerPattern::kNone;
+  port::SimCamera camera(sim);
+  port::CameraOptions camera_options;
+  camera_options.width = 320;
+  camera_options.height = 240;
+  ASSERT_TRUE(camera.open(camera_options).ok());
+  PipelineOptions options;
+  PipelineConfig& config = options.config;
+  ConfigSchema schema;
+  declare_pipeline_config(&schema, &config);
+  apply_config_defaults(schema);
+  const port::SimCameraModel model = camera.camera_model();
+  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
+                                    model.center_x, model.center_y, model.baseline};
+  config.decoder_bayer = "none";
+  config.vocabulary = LCV_DEFAULT_VOCABULARY;
+  config.odometry.features.max_features = 300;
+  config.frame_store_capacity = 40;
+  config.database.max_frames = 40;
+  config.sampler.values.constraint_capacity = 4000;
+  config.sampler.values.verified_history = 4000;
+  config.sampler.values.frame_capacity = 40;
+  config.sampler.values.hypotheses.capacity = 16;
+  config.sampler.values.matched_log_capacity = 256;
+  config.map.max_windows = 100;
+  config.map.max_loops = 500;
+  ASSERT_TRUE(config.finalise().ok());
+  Pipeline pipeline;
+  const Status initialised = pipeline.init(options);
+  ASSERT_TRUE(initialised.ok()) << initialised.message();
+  std::vector<SE2> at_frame_time;
+  while (true) {
+    port::CameraFrame frame;
+    const Status acquired = camera.acquire(&frame, 100);
+    if (acquired.code() == StatusCode::kNotFound) {
+      break;
+    }
+    ASSERT_TRUE(acquired.ok()) << acquired.message();
+    FrameResult result;
+    ASSERT_TRUE(pipeline.process(frame.raw, &result).ok());
+    at_frame_time.push_back(pipeline.pose_output().odometry);
+    ASSERT_TRUE(camera.release(frame).ok());
+  }
+  ASSERT_EQ(at_frame_time.size(), 100U);
+  EXPECT_FALSE(pipeline.holds_odometry_pose(10));  // the ring has moved on, the map not finished
+  ASSERT_TRUE(pipeline.finish_map(nullptr).ok());
+  for (std::uint32_t f = 0; f < 100; ++f) {
+    ASSERT_TRUE(pipeline.holds_odometry_pose(f)) << f;
+    const SE2 pose = pipeline.odometry_pose(f);
+    ASSERT_EQ(pose.translation(), at_frame_time[f].translation()) << f;
+    ASSERT_EQ(pose.angle(), at_frame_time[f].angle()) << f;
+  }
+  EXPECT_GT(at_frame_time[99].translation().norm(), 1.0);  // the drive moved
+  EXPECT_FALSE(pipeline.holds_odometry_pose(100));
+}
+
 }  // namespace
 }  // namespace lcv

@@ -247,6 +247,7 @@ Status Pipeline::init(const PipelineOptions& options) {
   statistics_ = PipelineStatistics{};
   loop_count_ = 0;
   frames_ = 0;
+  map_finished_ = false;
   frame_base_ = 0;
   pose_ = SE2();
   travelled_m_ = 0.0;
@@ -563,6 +564,7 @@ Status Pipeline::finish_map(pose_graph::Summary* summary) {
   const std::uint32_t last = frames_ > 0 ? frames_ - 1 : 0;
   const std::uint64_t iterations_before = online_map_.statistics().iterations;
   const Status finished = online_map_.finish(last, travelled_m_, pose_);
+  map_finished_ = finished.ok();
   if (summary != nullptr) {
     *summary = pose_graph::Summary{};
     summary->iterations = static_cast<int>(online_map_.statistics().iterations - iterations_before);
@@ -643,7 +645,25 @@ Status Pipeline::restore(const RestoredFrame* frames, std::uint32_t count, const
 }
 
 SE2 Pipeline::odometry_pose(std::uint32_t frame) const noexcept {
-  return frame < frames_ ? odometry_poses_[frame % trajectory_capacity_] : SE2();
+  if (frame >= frames_) {
+    return SE2();
+  }
+  if (frames_ - frame <= trajectory_capacity_) {
+    return odometry_poses_[frame % trajectory_capacity_];
+  }
+  // The ring has overwritten it (a drive longer than its capacity); until 2026-12-18 this
+  // returned the newer frame in its slot, and a long run's outputs and ATE mixed frames.
+  SE2 pose;
+  if (map_finished_ && online_map_.map().frame_odometry(frame, &pose)) {
+    return pose;
+  }
+  return SE2();
+}
+
+bool Pipeline::holds_odometry_pose(std::uint32_t frame) const noexcept {
+  SE2 pose;
+  return frame < frames_ && (frames_ - frame <= trajectory_capacity_ ||
+                             (map_finished_ && online_map_.map().frame_odometry(frame, &pose)));
 }
 
 double Pipeline::travelled(std::uint32_t frame) const noexcept {

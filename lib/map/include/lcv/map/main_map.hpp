@@ -167,6 +167,15 @@ class MainMap {
   [[nodiscard]] std::size_t loop_count() const noexcept { return loops_; }
   [[nodiscard]] std::uint64_t dropped_loops() const noexcept { return dropped_loops_; }
   [[nodiscard]] std::uint32_t frame_count() const noexcept { return frames_; }
+  /// The odometry pose add_frame() was given for `frame`, into `pose`; false beyond the frames
+  /// held (frame_count(), at most max_windows x W).
+  [[nodiscard]] bool frame_odometry(std::uint32_t frame, SE2* pose) const noexcept {
+    if (frame >= frames_ || frame >= frame_capacity_) {
+      return false;
+    }
+    *pose = frame_odometry_[frame];
+    return true;
+  }
   /// Loops whose robust weight after the last solve is at least 0.5 (the map "keeps" them).
   [[nodiscard]] std::size_t kept_loops() const noexcept { return kept_loops_; }
   [[nodiscard]] bool loop_kept(std::size_t loop_index) const noexcept;

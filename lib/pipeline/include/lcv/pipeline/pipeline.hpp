@@ -261,8 +261,12 @@ class Pipeline {
 
   /// Frames processed so far.
   [[nodiscard]] std::uint32_t frame_count() const noexcept { return frames_; }
-  /// Dead-reckoning pose of frame t (t < frame_count(), within the trajectory capacity).
+  /// Dead-reckoning pose of frame t < frame_count(): from the trajectory ring while it holds the
+  /// frame (the last guided_sampling.frame_capacity frames), then, after finish_map(), from the
+  /// map's copy (its first map.max_windows x W frames); identity for a frame neither holds.
   [[nodiscard]] SE2 odometry_pose(std::uint32_t frame) const noexcept;
+  /// Whether odometry_pose(frame) is the frame's own pose (see there).
+  [[nodiscard]] bool holds_odometry_pose(std::uint32_t frame) const noexcept;
   /// Corrected pose of frame t in the final map (after finish_map(); odometry before it).
   [[nodiscard]] SE2 corrected_pose(std::uint32_t frame) const noexcept;
   /// Travelled distance (m) at frame t.
@@ -364,6 +368,7 @@ class Pipeline {
   std::unique_ptr<SE2[]> odometry_poses_;  // ring of trajectory_capacity
   std::unique_ptr<double[]> travelled_;
   std::size_t trajectory_capacity_ = 0;
+  bool map_finished_ = false;  // finish_map() done: the map thread no longer writes the map
   std::unique_ptr<LoopRecord[]> loops_;
   std::size_t loop_capacity_ = 0;
   std::size_t loop_count_ = 0;
