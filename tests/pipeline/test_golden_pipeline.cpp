@@ -22,6 +22,7 @@
 #include "lcv/features/orb_extractor.hpp"
 #include "lcv/pipeline/pipeline.hpp"
 #include "lcv/port/sim_camera.hpp"
+#include "sim_config.hpp"
 
 namespace lcv {
 namespace {
@@ -41,14 +42,7 @@ std::uint64_t hash_image(const cv::Mat& image) {
 }
 
 TEST(GoldenPipeline, CampusDigestMatchesTheGoldenFile) {
-  port::SimOptions sim;
-  sim.route.blocks_x = 1;
-  sim.route.blocks_y = 1;
-  sim.route.block_metres = 30.0;
-  sim.route.corner_radius_m = 6.0;
-  sim.route.metres_per_frame = 0.5;
-  sim.route.frames = 300;
-  sim.bayer = BayerPattern::kNone;
+  const port::SimOptions sim = test::small_block_drive(300);
   port::SimCamera camera(sim);
   port::CameraOptions camera_options;
   camera_options.width = 320;
@@ -57,13 +51,7 @@ TEST(GoldenPipeline, CampusDigestMatchesTheGoldenFile) {
 
   PipelineOptions options;
   PipelineConfig& config = options.config;
-  ConfigSchema schema;
-  declare_pipeline_config(&schema, &config);
-  apply_config_defaults(schema);
-  const port::SimCameraModel model = camera.camera_model();
-  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
-                                    model.center_x, model.center_y, model.baseline};
-  config.decoder_bayer = "none";
+  test::sim_camera_config(camera, &config);
   // The own ORB: integer arithmetic, the same features on every target (cv::ORB is not:
   // docs/determinism.md).
   config.features_extractor = "own";

@@ -12,6 +12,7 @@
 
 #include "lcv/pipeline/pipeline.hpp"
 #include "lcv/port/sim_camera.hpp"
+#include "sim_config.hpp"
 
 namespace lcv {
 namespace {
@@ -45,18 +46,13 @@ struct DriveResult {
 };
 
 DriveResult drive(OnlineMapMode mode) {
-  port::SimOptions sim;
-  sim.route.blocks_x = 1;
-  sim.route.blocks_y = 1;
-  sim.route.block_metres = 30.0;  // a 120 m lap: revisits after 100 m of travel
-  sim.route.corner_radius_m = 6.0;
-  sim.route.metres_per_frame = 0.5;
 #if defined(LCV_SHORT_SIMULATION)
-  sim.route.frames = 40;  // sanitizers and qemu: decisions and poses, before any loop
+  constexpr std::uint32_t kFrames =
+      40;  // sanitizers and qemu: decisions and poses, before any loop
 #else
-  sim.route.frames = 320;
+  constexpr std::uint32_t kFrames = 320;
 #endif
-  sim.bayer = BayerPattern::kNone;
+  const port::SimOptions sim = test::small_block_drive(kFrames);
   port::SimCamera camera(sim);
   port::CameraOptions camera_options;
   camera_options.width = 320;  // a quarter of the pixels: the test runs twice, also under qemu
@@ -65,13 +61,7 @@ DriveResult drive(OnlineMapMode mode) {
 
   PipelineOptions options;
   PipelineConfig& config = options.config;
-  ConfigSchema schema;
-  declare_pipeline_config(&schema, &config);
-  apply_config_defaults(schema);
-  const port::SimCameraModel model = camera.camera_model();
-  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
-                                    model.center_x, model.center_y, model.baseline};
-  config.decoder_bayer = "none";
+  test::sim_camera_config(camera, &config);
   config.odometry.features.max_features = 300;
   config.sampler.values.minimum_travel_m = 60.0;
   config.odometry.features.candidate_features = 900;

@@ -14,6 +14,7 @@
 #include "lcv/evaluation/metrics.hpp"
 #include "lcv/pipeline/pipeline.hpp"
 #include "lcv/port/sim_camera.hpp"
+#include "sim_config.hpp"
 
 namespace lcv {
 namespace {
@@ -50,13 +51,7 @@ TEST(PipelineSim, LoopsAreFoundVerifiedAndCorrectTheTrajectory) {
 
   PipelineOptions options;
   PipelineConfig& config = options.config;
-  ConfigSchema schema;
-  declare_pipeline_config(&schema, &config);
-  apply_config_defaults(schema);
-  const port::SimCameraModel model = camera.camera_model();
-  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
-                                    model.center_x, model.center_y, model.baseline};
-  config.decoder_bayer = "none";
+  test::sim_camera_config(camera, &config);
   config.vocabulary = LCV_DEFAULT_VOCABULARY;
   config.frame_store_capacity = 1000;
   config.database.max_frames = 1000;
@@ -178,15 +173,8 @@ TEST(PipelineSim, ADriveLongerThanTheTrajectoryRingKeepsEveryFramesOdometry) {
   // every frame's odometry pose must be its own (the map's copy once the ring has moved on), as
   // the pose output gave it at frame time: until 2026-12-18 odometry_pose() returned the newer
   // frame sharing the ring slot, and a long run's outputs and ATE mixed frames.
-  port::SimOptions sim;
-  sim.route.blocks_x = 1;
-  sim.route.blocks_y = 1;
-  sim.route.block_metres = 30.0;
-  sim.route.corner_radius_m = 6.0;
-  sim.route.metres_per_frame = 0.5;
-  sim.route.frames = 100;
+  port::SimOptions sim = test::small_block_drive(100);
   sim.focal = 250.0;
-  sim.bayer = BayerPattern::kNone;
   port::SimCamera camera(sim);
   port::CameraOptions camera_options;
   camera_options.width = 320;
@@ -194,13 +182,7 @@ TEST(PipelineSim, ADriveLongerThanTheTrajectoryRingKeepsEveryFramesOdometry) {
   ASSERT_TRUE(camera.open(camera_options).ok());
   PipelineOptions options;
   PipelineConfig& config = options.config;
-  ConfigSchema schema;
-  declare_pipeline_config(&schema, &config);
-  apply_config_defaults(schema);
-  const port::SimCameraModel model = camera.camera_model();
-  config.camera = StereoCameraModel{model.width,    model.height,   model.focal,
-                                    model.center_x, model.center_y, model.baseline};
-  config.decoder_bayer = "none";
+  test::sim_camera_config(camera, &config);
   config.vocabulary = LCV_DEFAULT_VOCABULARY;
   config.odometry.features.max_features = 300;
   config.frame_store_capacity = 40;
