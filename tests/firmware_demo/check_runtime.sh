@@ -94,10 +94,12 @@ if [ "$what" = resume ] || [ "$what" = all ]; then
     [ "$logged" -ge "$first_loops" ] || fail "attempt $attempt: loops.csv has $logged loops"
     poses=$(wc -l < "$dir/trajectory_kitti.txt")
     [ "$poses" -eq $frames_total ] || fail "attempt $attempt: trajectory has $poses poses"
-    # The loop budget goes on where the first part left it. Its bucket holds at most 10 loops
-    # and gains (3000 - 10) / 100 000 a frame, so from the frame t0 of the first loop that entered
-    # the map to the end it allows 10 + 0.03 (420 - t0) loops; the drive wants more. A resume
-    # that began with a full bucket again would exceed it.
+    # The loop budget across the checkpoint. Its bucket holds at most 10 loops and gains
+    # (3000 - 10) / 100 000 a frame, so from the frame t0 of the first loop that entered the map
+    # to the end it allows 10 + 0.03 (420 - t0) loops, and the drive wants more: the count of
+    # loops kept out is restored from the checkpoint. (The resumed part, its database empty,
+    # closes few loops, so the bucket's replay itself is tested by
+    # LoopBudget.AReplayEndsWhereTheLiveRunWas.)
     to_map=$(key "$dir" loops_to_map)
     kept_out=$(key "$dir" loops_kept_out_by_budget)
     t0=$(awk -F, 'NR > 1 && $9 == 1 && (m == "" || $4 < m) { m = $4 } END { print m }' \

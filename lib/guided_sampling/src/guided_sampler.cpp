@@ -381,16 +381,9 @@ bool GuidedSampler::has_consistent_unverified(std::uint32_t hypothesis) const no
   // What draw_trajectory() accepts, over every held constraint instead of probe blocks.
   for (ConstraintId id = store_.oldest_id(); id < store_.next_id(); ++id) {
     const Constraint* c = store_.find(id);
-    if (c == nullptr || c->state != ConstraintState::kUnverified ||
-        !trajectory_.contains(c->query) || !trajectory_.contains(c->match) ||
-        !within_horizon(c->match)) {
-      continue;
-    }
-    const Eigen::Vector2d a =
-        pool_.map_position(hypothesis, c->query, trajectory_.pose(c->query).translation());
-    const Eigen::Vector2d b =
-        pool_.map_position(hypothesis, c->match, trajectory_.pose(c->match).translation());
-    if ((a - b).squaredNorm() < squared_threshold_) {
+    if (c != nullptr && c->state == ConstraintState::kUnverified && within_horizon(c->match) &&
+        pool_.consistent(hypothesis, c->query, c->match, trajectory_,
+                         options_.consistency_threshold_m)) {
       return true;
     }
   }

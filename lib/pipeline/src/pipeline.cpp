@@ -533,9 +533,7 @@ void Pipeline::add_loops_to_map(const StepReport& report, std::uint32_t frame,
       }
     }
     if (map_index != OnlineMap::kRejected) {
-      if (window < window_loop_capacity_ && window_loops_[window] < 255) {
-        ++window_loops_[window];
-      }
+      count_window_loop(window);
       static_cast<void>(loop_budget_.take());  // available() >= 1 above
       loop.map_index = map_index;
       loop_arrival_us_[map_index] = now_us();
@@ -610,9 +608,8 @@ Status Pipeline::restore(const RestoredFrame* frames, std::uint32_t count, const
                                                  config.metric_loop_sigma_rad)
                              : map.add_loop(loop.query, loop.match);
       loop.map_index = added ? static_cast<std::uint32_t>(index) : LoopRecord::kNotInMap;
-      const std::size_t window = loop.query / config.map.window;
-      if (added && window < window_loop_capacity_ && window_loops_[window] < 255) {
-        ++window_loops_[window];  // map.max_loops_per_window goes on counting where it was
+      if (added) {
+        count_window_loop(loop.query / config.map.window);  // max_loops_per_window goes on
       }
     }
     loops_[loop_count_++] = loop;
@@ -644,26 +641,27 @@ Status Pipeline::restore(const RestoredFrame* frames, std::uint32_t count, const
   return Status();
 }
 
-SE2 Pipeline::odometry_pose(std::uint32_t frame) const noexcept {
+bool Pipeline::find_odometry_pose(std::uint32_t frame, SE2* pose) const noexcept {
   if (frame >= frames_) {
-    return SE2();
+    return false;
   }
   if (frames_ - frame <= trajectory_capacity_) {
-    return odometry_poses_[frame % trajectory_capacity_];
+    *pose = odometry_poses_[frame % trajectory_capacity_];
+    return true;
   }
   // The ring has overwritten it (a drive longer than its capacity); until 2026-12-18 this
   // returned the newer frame in its slot, and a long run's outputs and ATE mixed frames.
+  return map_finished_ && online_map_.map().frame_odometry(frame, pose);
+}
+
+SE2 Pipeline::odometry_pose(std::uint32_t frame) const noexcept {
   SE2 pose;
-  if (map_finished_ && online_map_.map().frame_odometry(frame, &pose)) {
-    return pose;
-  }
-  return SE2();
+  return find_odometry_pose(frame, &pose) ? pose : SE2();
 }
 
 bool Pipeline::holds_odometry_pose(std::uint32_t frame) const noexcept {
   SE2 pose;
-  return frame < frames_ && (frames_ - frame <= trajectory_capacity_ ||
-                             (map_finished_ && online_map_.map().frame_odometry(frame, &pose)));
+  return find_odometry_pose(frame, &pose);
 }
 
 double Pipeline::travelled(std::uint32_t frame) const noexcept {

@@ -151,8 +151,8 @@ struct EvaluationReport {
   std::uint32_t inlier_threshold = 0;
   std::size_t frame_store_capacity = 0;
   std::size_t verifier_horizon = 0;
-  bool audit_fallbacks =
-      false;  ///< the run classified its TS fallbacks (statistics.fallback_audit)
+  /// The run classified its TS fallbacks (statistics.fallback_audit).
+  bool audit_fallbacks = false;
   // The sampler.
   GuidedSamplerStatistics statistics;
   std::size_t hypotheses = 0;

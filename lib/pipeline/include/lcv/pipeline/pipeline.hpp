@@ -369,6 +369,14 @@ class Pipeline {
   std::unique_ptr<double[]> travelled_;
   std::size_t trajectory_capacity_ = 0;
   bool map_finished_ = false;  // finish_map() done: the map thread no longer writes the map
+  // odometry_pose() and holds_odometry_pose(): the ring, then the finished map's copy.
+  [[nodiscard]] bool find_odometry_pose(std::uint32_t frame, SE2* pose) const noexcept;
+  // One more loop in the map for query window `window` (saturating; beyond the map: nothing).
+  void count_window_loop(std::size_t window) noexcept {
+    if (window < window_loop_capacity_ && window_loops_[window] < 255) {
+      ++window_loops_[window];
+    }
+  }
   std::unique_ptr<LoopRecord[]> loops_;
   std::size_t loop_capacity_ = 0;
   std::size_t loop_count_ = 0;
